@@ -1,0 +1,43 @@
+cmake_minimum_required(VERSION 3.25)
+project(boxwood VERSION 0.1 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+
+option(BOXWOOD_SANITIZE "address,undefined | thread | empty" "")
+set(BOXWOOD_SANITIZE "" CACHE STRING "Sanitizers: address,undefined or thread")
+
+# Warnings are errors for the project's own code only (applied per target).
+set(BOXWOOD_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion -Werror)
+
+if(BOXWOOD_SANITIZE)
+  add_compile_options(-fsanitize=${BOXWOOD_SANITIZE} -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${BOXWOOD_SANITIZE})
+endif()
+
+find_package(Threads REQUIRED)
+find_package(TBB CONFIG REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+find_package(nlohmann_json CONFIG REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(SQLite3 REQUIRED)
+find_package(GTest CONFIG REQUIRED)
+
+function(boxwood_target name)
+  target_compile_options(${name} PRIVATE ${BOXWOOD_WARNINGS})
+  target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR})
+endfunction()
+
+add_subdirectory(core)
+add_subdirectory(scenes)
+add_subdirectory(server)
+add_subdirectory(bench)
+
+enable_testing()
+add_subdirectory(tests)

@@ -1,0 +1,211 @@
+#include "core/builder.h"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace boxwood {
+
+void transformed_bounds(const Affine& a, Vec3 half, Vec3* lo, Vec3* hi) {
+  // Centre ± |L|·h: exact for the 8 corners, without enumerating them.
+  Vec3 c = a.translation();
+  Vec3 e;
+  for (int r = 0; r < 3; ++r)
+    e[r] = std::fabs(a.m[r][0]) * half.x + std::fabs(a.m[r][1]) * half.y +
+           std::fabs(a.m[r][2]) * half.z;
+  *lo = c - e;
+  *hi = c + e;
+}
+
+Part GraphBuilder::terminal(Node n, double area) {
+  n.kind = NodeKind::Terminal;
+  const Material& m = materials_.at(n.material);
+  n.summary.normal = n.normal;
+  n.summary.albedo = m.diffuse;
+  int k = flat_axis(n.half);
+  double face = k < 0 ? 0 : 4 * n.half[(k + 1) % 3] * n.half[(k + 2) % 3];
+  n.summary.coverage = face > 0 ? std::min(1.0, area / face) : 1.0;
+  Part p;
+  p.half = n.half;
+  p.summary = n.summary;
+  p.area = area;
+  p.node = graph_.add(std::move(n));
+  return p;
+}
+
+Part GraphBuilder::rect(double w, double h, uint32_t material) {
+  if (!(w > 0 && h > 0 && std::isfinite(w) && std::isfinite(h)))
+    throw std::invalid_argument("a rectangle needs finite positive sides");
+  Node n;
+  n.half = {w / 2, h / 2, 0};
+  n.normal = {0, 0, 1};
+  n.material = material;
+  return terminal(std::move(n), w * h);
+}
+
+Part GraphBuilder::point_box(Vec3 centre, Vec3 half, Vec3 normal, uint32_t material) {
+  if (!is_finite(centre) || !is_finite(half) || !is_finite(normal) || half.x < 0 ||
+      half.y < 0 || half.z < 0 || length(normal) == 0)
+    throw std::invalid_argument("a point-box needs finite non-negative half-sizes and a normal");
+  Node n;
+  n.half = half;
+  n.normal = normalize(normal);
+  n.material = material;
+  double area = 4 * std::max({half.x * half.y, half.y * half.z, half.z * half.x});
+  Part p = terminal(std::move(n), area);
+  p.def_to_node = Affine::translate(-centre);
+  return p;
+}
+
+Part GraphBuilder::polygon(std::span<const Vec3> pts, uint32_t material) {
+  size_t n = pts.size();
+  if (n < 3) throw std::invalid_argument("a polygon needs at least 3 points");
+  for (Vec3 p : pts)
+    if (!is_finite(p)) throw std::invalid_argument("a polygon point is not finite");
+  // Newell's normal: robust for any planar polygon.
+  Vec3 nn{0, 0, 0}, centroid{0, 0, 0};
+  for (size_t i = 0; i < n; ++i) {
+    Vec3 a = pts[i], b = pts[(i + 1) % n];
+    nn += Vec3{(a.y - b.y) * (a.z + b.z), (a.z - b.z) * (a.x + b.x), (a.x - b.x) * (a.y + b.y)};
+    centroid += a;
+  }
+  centroid = centroid / static_cast<double>(n);
+  double area = length(nn) / 2;
+  double extent = 0;
+  for (Vec3 p : pts) extent = std::max(extent, length(p - centroid));
+  if (!(area > 1e-14 * extent * extent) || extent == 0)
+    throw std::invalid_argument("a polygon has zero area");
+  Vec3 z = nn / (2 * area);
+  // u along the longest edge, so a rectangle's box is the rectangle itself.
+  size_t best = 0;
+  for (size_t i = 1; i < n; ++i)
+    if (length(pts[(i + 1) % n] - pts[i]) > length(pts[(best + 1) % n] - pts[best])) best = i;
+  Vec3 u = normalize(pts[(best + 1) % n] - pts[best]);
+  u = normalize(u - z * dot(u, z));
+  Vec3 v = cross(z, u);
+  // Polygon coordinates in (u, v), checked for planarity.
+  std::vector<std::array<double, 2>> q(n);
+  double lo_u = kInfinity, hi_u = -kInfinity, lo_v = kInfinity, hi_v = -kInfinity;
+  for (size_t i = 0; i < n; ++i) {
+    Vec3 d = pts[i] - centroid;
+    if (std::fabs(dot(d, z)) > 1e-9 * extent) throw std::invalid_argument("a polygon is not planar");
+    q[i] = {dot(d, u), dot(d, v)};
+    lo_u = std::min(lo_u, q[i][0]);
+    hi_u = std::max(hi_u, q[i][0]);
+    lo_v = std::min(lo_v, q[i][1]);
+    hi_v = std::max(hi_v, q[i][1]);
+  }
+  double cu = (lo_u + hi_u) / 2, cv = (lo_v + hi_v) / 2;
+  Node node;
+  node.half = {(hi_u - lo_u) / 2, (hi_v - lo_v) / 2, 0};
+  node.normal = {0, 0, 1};
+  node.material = material;
+  // Each edge whose line is not a side of the bounding rectangle becomes a bound
+  // (figure 7). Counter-clockwise order: inside is to the left of each edge.
+  for (size_t i = 0; i < n; ++i) {
+    double au = q[i][0] - cu, av = q[i][1] - cv;
+    double bu = q[(i + 1) % n][0] - cu, bv = q[(i + 1) % n][1] - cv;
+    double eu = bu - au, ev = bv - av;
+    double len = std::hypot(eu, ev);
+    if (len == 0) throw std::invalid_argument("a polygon repeats a point");
+    // Left of edge: -ev·(x-a) + eu·(y-a) ≥ 0  ⇔  ev·x − eu·y ≤ ev·au − eu·av.
+    HalfPlane hp{ev / len, -eu / len, (ev * au - eu * av) / len};
+    for (size_t j = 0; j < n; ++j) {
+      double s = hp.a * (q[j][0] - cu) + hp.b * (q[j][1] - cv) - hp.c;
+      if (s > 1e-9 * extent) throw std::invalid_argument("a polygon is not convex");
+    }
+    bool on_rect_side = eu == 0 || ev == 0;  // a convex polygon's side lies on its box
+    if (!on_rect_side) node.bounds.push_back(hp);
+  }
+  // Node frame: origin at the rectangle's centre, axes u, v, z.
+  Vec3 origin = centroid + u * cu + v * cv;
+  Affine node_to_def = Affine::from_basis(u, v, z, origin);
+  Part p = terminal(std::move(node), area);
+  p.def_to_node = *node_to_def.inverse();
+  return p;
+}
+
+Part GraphBuilder::cuboid(Vec3 size, uint32_t material) {
+  if (!(size.x > 0 && size.y > 0 && size.z > 0) || !is_finite(size))
+    throw std::invalid_argument("a box needs finite positive sizes");
+  Part xy = rect(size.x, size.y, material);
+  Part yz = rect(size.y, size.z, material);
+  Part zx = rect(size.z, size.x, material);
+  Vec3 h = size / 2;
+  // Each rectangle is in its plane z = 0 with normal +z; turn it to face out.
+  std::vector<Placed> faces = {
+      {xy, Affine::translate({0, 0, h.z})},
+      {xy, compose(Affine::translate({0, 0, -h.z}), Affine::rotate({1, 0, 0}, 180))},
+      {yz, compose(Affine::translate({h.x, 0, 0}),
+                   Affine::from_basis({0, 1, 0}, {0, 0, 1}, {1, 0, 0}, {}))},
+      {yz, compose(Affine::translate({-h.x, 0, 0}),
+                   Affine::from_basis({0, -1, 0}, {0, 0, 1}, {-1, 0, 0}, {}))},
+      {zx, compose(Affine::translate({0, h.y, 0}),
+                   Affine::from_basis({0, 0, 1}, {1, 0, 0}, {0, 1, 0}, {}))},
+      {zx, compose(Affine::translate({0, -h.y, 0}),
+                   Affine::from_basis({0, 0, -1}, {1, 0, 0}, {0, -1, 0}, {}))},
+  };
+  return group(faces);
+}
+
+Edge GraphBuilder::edge_to(const Part& child, const Affine& parent_node_to_def,
+                           const Affine& place) const {
+  if (!place.is_finite()) throw std::invalid_argument("a transform is not finite");
+  auto inv = place.inverse();
+  if (!inv) throw std::invalid_argument("a transform is singular (zero scale?)");
+  Edge e;
+  e.to_child = compose(child.def_to_node, compose(*inv, parent_node_to_def));
+  e.child = child.node;
+  e.child_half = child.half;
+  e.child_summary = child.summary;
+  return e;
+}
+
+Part GraphBuilder::group(std::span<const Placed> children) {
+  if (children.empty()) throw std::invalid_argument("a group needs at least one child");
+  Vec3 lo{kInfinity, kInfinity, kInfinity}, hi = -lo;
+  for (const Placed& c : children) {
+    auto node_to_def = c.part.def_to_node.inverse();
+    if (!c.place.is_finite() || !node_to_def)
+      throw std::invalid_argument("a transform is not finite");
+    Vec3 a, b;
+    transformed_bounds(compose(c.place, *node_to_def), c.part.half, &a, &b);
+    lo = vmin(lo, a);
+    hi = vmax(hi, b);
+  }
+  Vec3 centre = (lo + hi) / 2;
+  Affine node_to_def = Affine::translate(centre);
+  Node n;
+  n.kind = NodeKind::Interior;
+  n.half = (hi - lo) / 2;
+  Vec3 normal_sum{0, 0, 0};
+  Color albedo_sum{0, 0, 0};
+  double area = 0;
+  for (const Placed& c : children) {
+    Edge e = edge_to(c.part, node_to_def, c.place);
+    // Area grows with the map's scale; |det|^(2/3) is exact for uniform scale.
+    double s = std::pow(std::fabs(e.to_child.determinant()), -2.0 / 3.0);
+    double a = c.part.area * s;
+    normal_sum += normalize(e.to_child.transpose_vector(c.part.summary.normal)) * a;
+    albedo_sum += c.part.summary.albedo * a;
+    area += a;
+    n.edges.push_back(e);
+  }
+  double max_face = 4 * std::max({n.half.x * n.half.y, n.half.y * n.half.z, n.half.z * n.half.x});
+  n.summary.albedo = area > 0 ? albedo_sum / area : Color{0.5, 0.5, 0.5};
+  n.summary.coverage = max_face > 0 ? std::min(1.0, area / max_face) : 1.0;
+  // Closed shapes cancel their normals: then the group's up axis stands in.
+  n.summary.normal = length(normal_sum) > 0.3 * area ? normalize(normal_sum) : Vec3{0, 0, 1};
+  Part p;
+  p.half = n.half;
+  p.summary = n.summary;
+  p.area = area;
+  p.def_to_node = Affine::translate(-centre);
+  p.node = graph_.add(std::move(n));
+  return p;
+}
+
+Edge GraphBuilder::root_edge(const Part& root, const Affine& place) const {
+  return edge_to(root, Affine::identity(), place);
+}
+
+}  // namespace boxwood

@@ -1,0 +1,62 @@
+// Builds a hierarchy in memory, bottom-up. A built piece is a Part: its node and
+// the map from the piece's own definition frame (where its author placed
+// things) into the node's frame (where its box is centred). Placing a part
+// under a group only writes an edge, so a part placed many times is stored once.
+#pragma once
+#include <span>
+#include <vector>
+
+#include "core/material.h"
+#include "core/node.h"
+
+namespace boxwood {
+
+struct Part {
+  NodeId node = kNoNode;
+  Affine def_to_node;
+  Vec3 half;
+  Summary summary;
+  double area = 0;  // surface area below, in the node's frame (for summaries)
+};
+
+struct Placed {
+  Part part;
+  Affine place;  // the part's definition frame → the group's definition frame
+};
+
+class GraphBuilder {
+ public:
+  GraphBuilder(MemoryGraph& graph, const std::vector<Material>& materials)
+      : graph_(graph), materials_(materials) {}
+
+  // A w×h rectangle in the plane z = 0, centred at the origin, normal +z.
+  Part rect(double w, double h, uint32_t material);
+  // A convex planar polygon through the points in order; the normal follows
+  // the right-hand rule. Throws std::invalid_argument when it is degenerate,
+  // not planar or not convex.
+  Part polygon(std::span<const Vec3> points, uint32_t material);
+  // A terminal point-box: a solid box of the given half-size at `centre`
+  // whose surface has normal `normal`.
+  Part point_box(Vec3 centre, Vec3 half, Vec3 normal, uint32_t material);
+  // A closed w×d×h cuboid centred at the origin, outward normals; its opposite
+  // faces share one rectangle node.
+  Part cuboid(Vec3 size, uint32_t material);
+  // A group of placed parts. Throws std::invalid_argument for an empty group
+  // or a singular or non-finite placement.
+  Part group(std::span<const Placed> children);
+
+  // The edge that puts `root` (placed by `place` in the world) under the world.
+  Edge root_edge(const Part& root, const Affine& place = Affine::identity()) const;
+
+ private:
+  Part terminal(Node n, double area);
+  Edge edge_to(const Part& child, const Affine& parent_node_to_def, const Affine& place) const;
+
+  MemoryGraph& graph_;
+  const std::vector<Material>& materials_;
+};
+
+// Box corners of `half` under `a`, as an axis-aligned box (min, max).
+void transformed_bounds(const Affine& a, Vec3 half, Vec3* lo, Vec3* hi);
+
+}  // namespace boxwood

@@ -1,0 +1,98 @@
+// The hierarchy: every node is a box in its own frame; edges carry the
+// parent→child map. Child descriptions hold no placement, so one node can be
+// shared under many edges: the hierarchy is a DAG.
+#pragma once
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "core/affine.h"
+#include "core/box.h"
+
+namespace boxwood {
+
+using NodeId = uint64_t;
+constexpr NodeId kNoNode = ~NodeId{0};
+
+enum class NodeKind : uint8_t { Interior = 0, Terminal = 1, Deferred = 2 };
+
+// What a node looks like from far away, for resolution clipping: a
+// representative normal (in the node's frame), a mean albedo and the fraction of
+// the box's silhouette its surfaces cover.
+struct Summary {
+  Vec3 normal{0, 0, 1};
+  Color albedo{0.5, 0.5, 0.5};
+  double coverage = 1.0;
+};
+
+struct Edge {
+  Affine to_child;  // parent frame → child frame
+  NodeId child = kNoNode;
+  // A copy of the child's box and summary, so a parent can test and clip its
+  // children without fetching them: a child is fetched only when pierced.
+  Vec3 child_half;
+  Summary child_summary;
+};
+
+struct Node {
+  NodeKind kind = NodeKind::Interior;
+  Vec3 half;  // the box: faces at ±half
+  Summary summary;
+
+  // Interior.
+  std::vector<Edge> edges;
+
+  // Terminal: the surface's normal (the data's, not the box's), its material
+  // and, for a flat box, extra bounds that cut the rectangle to a polygon.
+  Vec3 normal{0, 0, 1};
+  uint32_t material = 0;
+  std::vector<HalfPlane> bounds;
+
+  // Deferred: resolved by the working set through expander `expander` with
+  // these parameters (a patch, a grid node, a generator).
+  uint32_t expander = 0;
+  std::vector<double> params;
+};
+
+using NodePtr = std::shared_ptr<const Node>;
+
+// Memory a node occupies, what a working set's byte budget counts.
+size_t node_bytes(const Node& n);
+
+// What a working set reports (all zero for a graph held wholly in memory).
+struct CacheCounters {
+  uint64_t hits = 0, misses = 0, evictions = 0;
+  uint64_t store_reads = 0, store_bytes = 0, expansions = 0;
+  uint64_t resident_bytes = 0, peak_bytes = 0, budget_bytes = 0;
+};
+
+// Where nodes come from. Rendering holds a NodePtr while it uses a node, which
+// pins it; a source may evict whatever nobody holds.
+class NodeSource {
+ public:
+  virtual ~NodeSource() = default;
+  // The node with this id; throws std::runtime_error if it cannot be had.
+  virtual NodePtr get(NodeId id) = 0;
+  // The expansion of a deferred node (itself an interior or terminal node).
+  virtual NodePtr expand(NodeId id, const Node& deferred);
+  virtual CacheCounters cache_counters() const { return {}; }
+};
+
+// All nodes in memory, ids being indices. Handing out a node costs no atomic
+// reference count: the graph outlives every render that uses it.
+class MemoryGraph final : public NodeSource {
+ public:
+  NodeId add(Node n) {
+    nodes_.push_back(std::move(n));
+    return nodes_.size() - 1;
+  }
+  Node& at(NodeId id) { return nodes_.at(id); }
+  const Node& at(NodeId id) const { return nodes_.at(id); }
+  size_t size() const { return nodes_.size(); }
+  NodePtr get(NodeId id) override;
+
+ private:
+  std::vector<Node> nodes_;
+};
+
+}  // namespace boxwood

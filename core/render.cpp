@@ -1,0 +1,114 @@
+#include "core/render.h"
+
+#include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <mutex>
+#include <stdexcept>
+
+#include "core/camera.h"
+#include "core/shade.h"
+
+namespace boxwood {
+
+void pixel_samples(int64_t px, int64_t py, int spp, double* xy) {
+  if (spp == 1) {
+    xy[0] = xy[1] = 0.5;
+    return;
+  }
+  // Cranley–Patterson rotation of the R2 sequence by a hash of the pixel.
+  uint64_t h = static_cast<uint64_t>(px) * 0x9E3779B97F4A7C15ull ^
+               static_cast<uint64_t>(py) * 0xC2B2AE3D27D4EB4Full;
+  h = (h ^ (h >> 31)) * 0xBF58476D1CE4E5B9ull;
+  h ^= h >> 29;
+  double rx = static_cast<double>(h >> 40) / 16777216.0;
+  double ry = static_cast<double>((h >> 16) & 0xFFFFFF) / 16777216.0;
+  constexpr double a1 = 0.7548776662466927, a2 = 0.5698402909980532;  // 1/φ₂, 1/φ₂²
+  for (int k = 0; k < spp; ++k) {
+    double x = rx + a1 * (k + 1), y = ry + a2 * (k + 1);
+    xy[2 * k] = x - std::floor(x);
+    xy[2 * k + 1] = y - std::floor(y);
+  }
+}
+
+namespace {
+
+void check(const RenderSettings& s) {
+  if (s.width < 1 || s.height < 1) throw std::invalid_argument("image size must be at least 1x1");
+  if (s.spp < 1) throw std::invalid_argument("spp must be at least 1");
+  if (!(s.lod_px >= 0) || !std::isfinite(s.lod_px))
+    throw std::invalid_argument("lod must be a finite number >= 0");
+  if (s.shards < 1 || s.shard < 0 || s.shard >= s.shards)
+    throw std::invalid_argument("shard must be I/N with 0 <= I < N");
+  if (s.threads < 0) throw std::invalid_argument("threads must be >= 0");
+}
+
+}  // namespace
+
+RenderResult render(const Scene& scene, const View& view, const RenderSettings& s) {
+  check(s);
+  auto start = std::chrono::steady_clock::now();
+  double full_w = s.full_width > 0 ? s.full_width : s.width;
+  double full_h = s.full_height > 0 ? s.full_height : s.height;
+  Camera cam = Camera::from_view(view, full_w, full_h);
+  EffectPlan plan = plan_effects(scene);
+
+  int tiles_x = (s.width + kTileSize - 1) / kTileSize;
+  int tiles_y = (s.height + kTileSize - 1) / kTileSize;
+  int tiles = tiles_x * tiles_y;
+  std::vector<TraceCounters> per_tile(static_cast<size_t>(tiles));
+  RenderResult result;
+  result.image = Image(s.width, s.height);
+  std::atomic<int> done{0};
+  std::atomic<bool> stop{false};
+  std::mutex progress_mutex;
+
+  auto render_tile = [&](int tile) {
+    if (tile % s.shards != s.shard || stop.load()) return;
+    if (s.cancelled && s.cancelled()) {
+      stop = true;
+      return;
+    }
+    TraceCounters& counters = per_tile[static_cast<size_t>(tile)];
+    Shader shader(scene, plan, counters);
+    std::vector<double> xy(static_cast<size_t>(s.spp) * 2);
+    int x0 = (tile % tiles_x) * kTileSize, y0 = (tile / tiles_x) * kTileSize;
+    int x1 = std::min(x0 + kTileSize, s.width), y1 = std::min(y0 + kTileSize, s.height);
+    for (int y = y0; y < y1; ++y) {
+      for (int x = x0; x < x1; ++x) {
+        double fx = s.offset_x + x, fy = s.offset_y + y;  // exact in double up to 2^53
+        pixel_samples(static_cast<int64_t>(fx), static_cast<int64_t>(fy), s.spp, xy.data());
+        Color sum{0, 0, 0};
+        for (int k = 0; k < s.spp; ++k) {
+          Ray r = cam.ray(fx + xy[2 * k], fy + xy[2 * k + 1]);
+          Footprint fp{0, cam.pixel_spread(), s.lod_px};
+          sum += shader.radiance(r, fp);
+        }
+        result.image.set(x, y, sum / s.spp);
+      }
+    }
+    int n = ++done;
+    if (s.progress) {
+      std::lock_guard lock(progress_mutex);
+      s.progress(n, tiles);
+    }
+  };
+
+  int threads = s.threads > 0 ? s.threads : tbb::this_task_arena::max_concurrency();
+  tbb::task_arena arena(threads);
+  arena.execute([&] {
+    tbb::parallel_for(tbb::blocked_range<int>(0, tiles, 1), [&](const tbb::blocked_range<int>& r) {
+      for (int t = r.begin(); t != r.end(); ++t) render_tile(t);
+    });
+  });
+  if (stop) throw std::runtime_error("render cancelled");
+  for (const TraceCounters& c : per_tile) result.counters.add(c);
+  result.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+}  // namespace boxwood

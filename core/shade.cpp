@@ -1,0 +1,109 @@
+#include "core/shade.h"
+
+#include <cmath>
+
+namespace boxwood {
+
+Vec3 reflect(Vec3 d, Vec3 n) { return d - n * (2 * dot(d, n)); }
+
+bool refract(Vec3 d, Vec3 n, double eta, Vec3* out) {
+  double cosi = -dot(d, n);
+  double k = 1 - eta * eta * (1 - cosi * cosi);
+  if (k < 0) return false;
+  *out = normalize(d * eta + n * (eta * cosi - std::sqrt(k)));
+  return true;
+}
+
+namespace {
+
+// How far a spawned ray's origin is moved off the surface: a bound on the
+// rounding error of the world hit point o + t·d. The origin surface itself is
+// excluded by identity, so this only keeps neighbours sharing an edge away.
+double spawn_offset(Vec3 o, Vec3 p) {
+  return (max_component(abs(o)) + max_component(abs(p))) * gamma(16);
+}
+
+}  // namespace
+
+Color Shader::direct(const Material& m, Vec3 p, Vec3 n, Vec3 ng, Vec3 view, uint64_t surface) {
+  Color c = scene_.ambient * m.diffuse * m.ambient;
+  for (const Light& light : scene_.lights) {
+    Vec3 l;
+    double dist;
+    if (light.kind == LightKind::Directional) {
+      l = normalize(-light.direction);
+      dist = kInfinity;
+    } else {
+      l = light.position - p;
+      dist = length(l);
+      if (dist == 0) continue;
+      l = l / dist;
+    }
+    double ndotl = dot(n, l);
+    if (ndotl <= 0 || dot(ng, l) <= 0) continue;  // the light is behind this side
+    double visible = 1;
+    if (plan_.shadows && light.shadows) {
+      Ray sr{p + ng * spawn_offset(p, p), l};
+      visible = tracer_.transmittance(RayType::Shadow, sr, 0, dist, surface);
+      if (visible == 0) continue;
+    }
+    Color lc = light.color * visible;
+    c += lc * m.diffuse * ndotl;
+    if (m.specular > 0) {
+      double rv = dot(reflect(-l, n), view);
+      if (rv > 0) c += lc * (m.specular * std::pow(rv, m.shininess));
+    }
+  }
+  return c;
+}
+
+Color Shader::trace(RayType type, const Ray& ray, const Footprint& fp, int depth,
+                    uint64_t exclude) {
+  Hit h = tracer_.nearest(type, ray, 0, kInfinity, fp, exclude);
+  if (!h.found()) return scene_.background;
+  Vec3 p = ray.at(h.t);
+  Vec3 view = -ray.d;
+  // Shade the side the ray arrives on.
+  bool entering = dot(ray.d, h.geom_normal) < 0;
+  Vec3 ng = entering ? h.geom_normal : -h.geom_normal;
+  Vec3 n = dot(h.normal, ng) < 0 ? -h.normal : h.normal;
+
+  if (h.summary) {
+    Material m;
+    m.diffuse = h.albedo;
+    Color c = direct(m, p, n, ng, view, h.surface);
+    return c * h.coverage + scene_.background * (1 - h.coverage);
+  }
+
+  const Material& m = scene_.materials.at(h.material);
+  Color c = direct(m, p, n, ng, view, h.surface);
+  if (depth >= plan_.max_depth) return c;
+
+  double off = spawn_offset(ray.o, p);
+  Footprint next{fp.width0 + fp.spread * h.t, fp.spread, 0};  // no clipping after a bounce
+  Color mirror{0, 0, 0};
+  bool traced_mirror = false;
+  auto mirror_ray = [&](RayType as) {
+    if (!traced_mirror) {
+      Ray rr{p + ng * off, normalize(reflect(ray.d, n))};
+      mirror = trace(as, rr, next, depth + 1, h.surface);
+      traced_mirror = true;
+    }
+    return mirror;
+  };
+  if (plan_.reflection && m.reflect > 0) c += mirror_ray(RayType::Reflection) * m.reflect;
+  if (plan_.refraction && m.transmit > 0) {
+    double eta = entering ? 1.0 / m.ior : m.ior;
+    Vec3 t;
+    if (refract(ray.d, n, eta, &t)) {
+      Ray tr{p - ng * off, t};
+      c += trace(RayType::Refraction, tr, next, depth + 1, h.surface) * m.transmit;
+    } else {
+      // Total internal reflection belongs to the refraction effect.
+      c += mirror_ray(RayType::Refraction) * m.transmit;
+    }
+  }
+  return c;
+}
+
+}  // namespace boxwood

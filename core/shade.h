@@ -1,0 +1,33 @@
+// Whitted's illumination model: ambient + Σ lights (diffuse + Phong specular,
+// each shadowed) + k_r · reflected + k_t · refracted, to the plan's depth.
+#pragma once
+#include "core/effect_plan.h"
+#include "core/trace.h"
+
+namespace boxwood {
+
+class Shader {
+ public:
+  Shader(const Scene& scene, const EffectPlan& plan, TraceCounters& counters)
+      : scene_(scene), plan_(plan), tracer_(scene, counters) {}
+
+  // Light arriving along -ray.d (ray.d of unit length).
+  Color radiance(const Ray& ray, const Footprint& fp) {
+    return trace(RayType::Primary, ray, fp, 0, 0);
+  }
+
+ private:
+  Color trace(RayType type, const Ray& ray, const Footprint& fp, int depth, uint64_t exclude);
+  Color direct(const Material& m, Vec3 p, Vec3 n, Vec3 ng, Vec3 view, uint64_t surface);
+
+  const Scene& scene_;
+  const EffectPlan& plan_;
+  Tracer tracer_;
+};
+
+// Mirror direction of d about n; Snell's refraction of unit d through unit n
+// (n facing against d) with eta = n₁/n₂, false on total internal reflection.
+Vec3 reflect(Vec3 d, Vec3 n);
+bool refract(Vec3 d, Vec3 n, double eta, Vec3* out);
+
+}  // namespace boxwood

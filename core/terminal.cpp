@@ -1,0 +1,38 @@
+#include "core/terminal.h"
+
+#include <cmath>
+
+namespace boxwood {
+
+bool intersect_terminal(const Node& n, const Ray& r, double tmin, double tmax, double* t) {
+  int k = flat_axis(n.half);
+  if (k < 0) {
+    Interval iv;
+    if (!slab_test(n.half, r, -kInfinity, kInfinity, &iv)) return false;
+    if (iv.t0 < tmin || iv.t0 > tmax) return false;
+    *t = iv.t0;
+    return true;
+  }
+  if (r.d[k] == 0.0) return false;
+  double th = -r.o[k] / r.d[k];
+  if (!(th >= tmin && th <= tmax)) return false;
+  int ku = (k + 1) % 3, kv = (k + 2) % 3;
+  double u = r.o[ku] + th * r.d[ku], v = r.o[kv] + th * r.d[kv];
+  // u and v carry the rounding of the plane distance and of one fused step.
+  double eu = (std::fabs(r.o[ku]) + std::fabs(th * r.d[ku])) * gamma(4);
+  double ev = (std::fabs(r.o[kv]) + std::fabs(th * r.d[kv])) * gamma(4);
+  if (std::fabs(u) > n.half[ku] + eu || std::fabs(v) > n.half[kv] + ev) return false;
+  if (!inside_bounds(n.bounds, u, v)) return false;
+  *t = th;
+  return true;
+}
+
+Vec3 geometric_normal(const Node& n) {
+  int k = flat_axis(n.half);
+  if (k < 0) return n.normal;
+  Vec3 g;
+  g[k] = n.normal[k] < 0 ? -1.0 : 1.0;
+  return g;
+}
+
+}  // namespace boxwood

@@ -1,0 +1,19 @@
+// Where a ray meets a terminal node, in the node's own frame. One function
+// serves the hierarchy search and the brute-force reference, so the two can
+// differ only in which terminals they try.
+#pragma once
+#include "core/node.h"
+
+namespace boxwood {
+
+// A flat terminal is hit where the ray crosses its plane inside the rectangle
+// and its extra bounds; a ray in the plane (edge-on) sees no area and misses.
+// A point-box is hit where the ray enters it; a ray that starts inside leaves
+// it without a hit, so a ray leaving a surface cannot hit that surface again.
+bool intersect_terminal(const Node& n, const Ray& r, double tmin, double tmax, double* t);
+
+// The geometric normal in the node's frame: the flat axis for a flat box, else
+// the data's normal.
+Vec3 geometric_normal(const Node& n);
+
+}  // namespace boxwood

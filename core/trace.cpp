@@ -1,0 +1,196 @@
+#include "core/trace.h"
+
+#include <algorithm>
+#include <stdexcept>
+
+#include "core/terminal.h"
+
+namespace boxwood {
+
+const char* ray_type_name(RayType t) {
+  static const char* names[kRayTypes] = {"primary", "shadow", "reflection", "refraction"};
+  return names[static_cast<int>(t)];
+}
+
+void TraceCounters::add(const TraceCounters& o) {
+  for (int i = 0; i < kRayTypes; ++i) {
+    rays[i] += o.rays[i];
+    box_tests[i] += o.box_tests[i];
+    nodes_visited[i] += o.nodes_visited[i];
+  }
+  clipped += o.clipped;
+  max_depth = std::max(max_depth, o.max_depth);
+}
+
+uint64_t TraceCounters::total_box_tests() const {
+  uint64_t s = 0;
+  for (uint64_t v : box_tests) s += v;
+  return s;
+}
+
+uint64_t TraceCounters::total_nodes_visited() const {
+  uint64_t s = 0;
+  for (uint64_t v : nodes_visited) s += v;
+  return s;
+}
+
+namespace {
+
+// The path from the root names a terminal instance: the same shared node under
+// two edges is two surfaces.
+uint64_t extend_path(uint64_t path, uint64_t edge) {
+  uint64_t z = path + 0x9E3779B97F4A7C15ull * (edge + 1);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+constexpr uint64_t kRootPath = 0x5bd1e9955bd1e995ull;
+
+}  // namespace
+
+// One link per level from the root: the map into this node's frame.
+struct Tracer::Frame {
+  const Affine* map;
+  const Frame* parent;
+  uint64_t path;
+
+  // Carries a normal from this frame to the world: n_w = L₁ᵀ…Lₙᵀ n.
+  Vec3 normal_to_world(Vec3 n) const {
+    for (const Frame* f = this; f; f = f->parent) n = f->map->transpose_vector(n);
+    return normalize(n);
+  }
+};
+
+struct Tracer::Search {
+  RayType type;
+  bool nearest;  // nearest hit, or transmittance
+  double tmin, tmax;
+  Footprint fp;
+  uint64_t exclude;
+  Hit best;
+  double transmit = 1;
+  bool done = false;
+};
+
+Hit Tracer::nearest(RayType type, const Ray& world, double tmin, double tmax,
+                    const Footprint& fp, uint64_t exclude) {
+  Search s{type, true, tmin, tmax, fp, exclude, {}};
+  counters_.rays[static_cast<int>(type)]++;
+  scratch_.clear();
+  Ray r = transform(scene_.root.to_child, world);
+  Interval iv;
+  counters_.box_tests[static_cast<int>(type)]++;
+  if (slab_test(scene_.root.child_half, r, tmin, tmax, &iv)) {
+    NodePtr root = scene_.nodes->get(scene_.root.child);
+    Frame f{&scene_.root.to_child, nullptr, kRootPath};
+    visit(s, *root, r, f, 0);
+  }
+  return s.best;
+}
+
+double Tracer::transmittance(RayType type, const Ray& world, double tmin, double tmax,
+                             uint64_t exclude) {
+  Search s{type, false, tmin, tmax, {}, exclude, {}};
+  counters_.rays[static_cast<int>(type)]++;
+  scratch_.clear();
+  Ray r = transform(scene_.root.to_child, world);
+  Interval iv;
+  counters_.box_tests[static_cast<int>(type)]++;
+  if (slab_test(scene_.root.child_half, r, tmin, tmax, &iv)) {
+    NodePtr root = scene_.nodes->get(scene_.root.child);
+    Frame f{&scene_.root.to_child, nullptr, kRootPath};
+    visit(s, *root, r, f, 0);
+  }
+  return s.transmit;
+}
+
+void Tracer::record_terminal(Search& s, const Node& n, double t, const Frame& f, int depth) {
+  if (s.nearest) {
+    if (t >= s.best.t) return;
+    s.best.t = t;
+    s.tmax = t;
+    s.best.normal = f.normal_to_world(n.normal);
+    s.best.geom_normal = f.normal_to_world(geometric_normal(n));
+    s.best.material = n.material;
+    s.best.surface = f.path;
+    s.best.depth = depth;
+    s.best.summary = false;
+    return;
+  }
+  double kt = n.material < scene_.materials.size() ? scene_.materials[n.material].transmit : 0.0;
+  s.transmit *= kt;
+  if (s.transmit == 0.0) s.done = true;
+}
+
+bool Tracer::gather(Search& s, const Node& node, const Ray& r, size_t* begin) {
+  *begin = scratch_.size();
+  uint64_t& tests = counters_.box_tests[static_cast<int>(s.type)];
+  for (uint32_t i = 0; i < node.edges.size(); ++i) {
+    const Edge& e = node.edges[i];
+    Ray c = transform(e.to_child, r);
+    Interval iv;
+    ++tests;
+    if (slab_test(e.child_half, c, s.tmin, s.tmax, &iv)) scratch_.push_back({c, iv.t0, i});
+  }
+  if (s.nearest) {
+    std::sort(scratch_.begin() + static_cast<std::ptrdiff_t>(*begin), scratch_.end(),
+              [](const Candidate& a, const Candidate& b) {
+                return a.t0 < b.t0 || (a.t0 == b.t0 && a.edge < b.edge);
+              });
+  }
+  return scratch_.size() > *begin;
+}
+
+void Tracer::visit(Search& s, const Node& node, const Ray& r, const Frame& f, int depth) {
+  counters_.nodes_visited[static_cast<int>(s.type)]++;
+  counters_.max_depth = std::max(counters_.max_depth, depth);
+  if (depth > kMaxDepth)
+    throw std::runtime_error("hierarchy deeper than " + std::to_string(kMaxDepth) +
+                             " levels (a cycle?)");
+  if (node.kind == NodeKind::Terminal) {
+    double t;
+    if (f.path != s.exclude && intersect_terminal(node, r, s.tmin, s.tmax, &t))
+      record_terminal(s, node, t, f, depth);
+    return;
+  }
+  if (node.kind == NodeKind::Deferred)
+    throw std::runtime_error("a deferred node was reached without its expansion");
+
+  size_t begin;
+  if (!gather(s, node, r, &begin)) return;
+  for (size_t i = begin; i < scratch_.size() && !s.done; ++i) {
+    Candidate c = scratch_[i];  // a copy: children push onto scratch_
+    if (c.t0 > s.tmax) {
+      if (s.nearest) break;  // sorted: the rest are farther still
+      continue;
+    }
+    const Edge& e = node.edges[c.edge];
+    Frame cf{&e.to_child, &f, extend_path(f.path, c.edge)};
+    if (s.nearest && s.fp.lod_px > 0 && c.t0 > 0) {
+      double size = 2 * length(e.child_half) / length(c.ray.d);
+      double footprint = s.fp.width0 + s.fp.spread * c.t0;
+      if (size < s.fp.lod_px * footprint) {
+        counters_.clipped++;
+        double t = std::max(c.t0, s.tmin);
+        if (t < s.best.t) {
+          s.best.t = t;
+          s.tmax = t;
+          s.best.normal = cf.normal_to_world(e.child_summary.normal);
+          s.best.geom_normal = s.best.normal;
+          s.best.surface = cf.path;
+          s.best.depth = depth + 1;
+          s.best.summary = true;
+          s.best.albedo = e.child_summary.albedo;
+          s.best.coverage = e.child_summary.coverage;
+        }
+        continue;
+      }
+    }
+    NodePtr child = scene_.nodes->get(e.child);
+    if (child->kind == NodeKind::Deferred) child = scene_.nodes->expand(e.child, *child);
+    visit(s, *child, c.ray, cf, depth + 1);
+  }
+  scratch_.resize(begin);
+}
+
+}  // namespace boxwood

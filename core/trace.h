@@ -1,0 +1,84 @@
+// The search: carry a ray down the hierarchy, re-expressed in each box's
+// frame, testing each pierced node's children front to back.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "core/scene.h"
+
+namespace boxwood {
+
+enum class RayType : int { Primary = 0, Shadow = 1, Reflection = 2, Refraction = 3 };
+constexpr int kRayTypes = 4;
+const char* ray_type_name(RayType t);
+
+struct TraceCounters {
+  std::array<uint64_t, kRayTypes> rays{};
+  std::array<uint64_t, kRayTypes> box_tests{};
+  std::array<uint64_t, kRayTypes> nodes_visited{};
+  uint64_t clipped = 0;  // searches stopped at a summary (resolution clipping)
+  int max_depth = 0;
+
+  void add(const TraceCounters& o);
+  uint64_t total_box_tests() const;
+  uint64_t total_nodes_visited() const;
+};
+
+struct Hit {
+  double t = kInfinity;
+  Vec3 normal;       // shading normal, world frame, unit length
+  Vec3 geom_normal;  // geometric normal, world frame, unit length
+  uint32_t material = 0;
+  uint64_t surface = 0;  // identifies the terminal instance (its path from the root)
+  int depth = 0;         // edges from the root
+  // Set when the search stopped at a node below the resolution limit.
+  bool summary = false;
+  Color albedo;
+  double coverage = 1;
+
+  bool found() const { return t < kInfinity; }
+};
+
+// A pixel's footprint along the ray, in world units: width0 + spread·t, for a
+// ray whose world direction has unit length. Nodes whose size is under lod_px
+// footprints are not searched; their summary is shaded instead.
+struct Footprint {
+  double width0 = 0, spread = 0;
+  double lod_px = 0;
+};
+
+// Deeper than this is taken for a cycle in a damaged store.
+constexpr int kMaxDepth = 1000;
+
+class Tracer {
+ public:
+  Tracer(const Scene& scene, TraceCounters& counters) : scene_(scene), counters_(counters) {}
+
+  // Nearest hit in [tmin, tmax], ignoring surface `exclude` (0: none).
+  Hit nearest(RayType type, const Ray& world, double tmin, double tmax, const Footprint& fp,
+              uint64_t exclude = 0);
+
+  // Fraction of light passing along the ray in [tmin, tmax]: 0 when an opaque
+  // surface is in the way, the product of k_t of transparent ones otherwise.
+  double transmittance(RayType type, const Ray& world, double tmin, double tmax,
+                       uint64_t exclude);
+
+ private:
+  struct Frame;
+  struct Candidate {
+    Ray ray;
+    double t0;
+    uint32_t edge;
+  };
+  struct Search;
+  void visit(Search& s, const Node& node, const Ray& r, const Frame& f, int depth);
+  bool gather(Search& s, const Node& node, const Ray& r, size_t* begin);
+  void record_terminal(Search& s, const Node& n, double t, const Frame& f, int depth);
+
+  const Scene& scene_;
+  TraceCounters& counters_;
+  std::vector<Candidate> scratch_;
+};
+
+}  // namespace boxwood

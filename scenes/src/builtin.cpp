@@ -1,0 +1,95 @@
+#include "scenes/src/builtin.h"
+
+#include <charconv>
+#include <cmath>
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "scenes/src/city.h"
+#include "scenes/src/scene_json.h"
+
+namespace boxwood {
+
+using nlohmann::json;
+
+namespace {
+
+std::map<std::string, std::string> parse_options(const std::string& name, const std::string& q) {
+  std::map<std::string, std::string> out;
+  size_t i = 0;
+  while (i < q.size()) {
+    size_t amp = q.find('&', i);
+    std::string kv = q.substr(i, amp == std::string::npos ? std::string::npos : amp - i);
+    size_t eq = kv.find('=');
+    if (eq == std::string::npos || eq == 0)
+      throw SceneError("builtin:" + name + ": option '" + kv + "' is not key=value");
+    out[kv.substr(0, eq)] = kv.substr(eq + 1);
+    if (amp == std::string::npos) break;
+    i = amp + 1;
+  }
+  return out;
+}
+
+long integer(const std::string& name, const std::string& key, const std::string& v, long lo,
+             long hi) {
+  long x = 0;
+  auto [p, ec] = std::from_chars(v.data(), v.data() + v.size(), x);
+  if (ec != std::errc() || p != v.data() + v.size() || x < lo || x > hi)
+    throw SceneError("builtin:" + name + ": " + key + " must be an integer from " +
+                     std::to_string(lo) + " to " + std::to_string(hi) + ", got '" + v + "'");
+  return x;
+}
+
+json city_scene(const std::map<std::string, std::string>& opts) {
+  json city = {{"type", "city"}, {"size", 0}, {"seed", 1}, {"unique", false}};
+  for (const auto& [k, v] : opts) {
+    if (k == "size") city["size"] = integer("city", k, v, 0, 12);
+    else if (k == "seed") city["seed"] = integer("city", k, v, 0, 1000000);
+    else if (k == "unique") city["unique"] = integer("city", k, v, 0, 1) == 1;
+    else throw SceneError("builtin:city: unknown option '" + k + "' (size, seed, unique)");
+  }
+  int size = city["size"];
+  double extent = kDistrictSize * std::pow(2.0, size);  // the whole city, for the overview
+  double c = (extent - kDistrictSize) / 2;
+  return {
+      {"name", "city"},
+      {"definitions", {{"city", city}}},
+      {"root", json::array({{{"ref", "city"}}})},
+      {"lights",
+       json::array({{{"type", "directional"}, {"direction", {0.55, -0.45, -0.70}},
+                     {"color", {1.0, 0.95, 0.86}}}})},
+      {"ambient", {0.28, 0.30, 0.34}},
+      {"background", {0.55, 0.68, 0.86}},
+      {"effects", {{"shadows", true}, {"reflection", true}, {"max_depth", 3}}},
+      {"views",
+       {{"default", {{"eye", {-480, -620, 330}}, {"look", {0, -20, 20}}, {"fov", 55}}},
+        {"street", {{"eye", {0.5, -262, 1.7}}, {"look", {0, 0, 25}}, {"fov", 70}}},
+        {"river", {{"eye", {-260, -345, 6}}, {"look", {0, -150, 40}}, {"fov", 60}}},
+        {"top", {{"eye", {0, 0, 1400}}, {"look", {0, 0, 0}}, {"up", {0, 1, 0}}, {"fov", 30}}},
+        {"overview",
+         {{"eye", {c - 0.75 * extent, c - 0.95 * extent, 0.6 * extent}},
+          {"look", {c, c, 0}},
+          {"fov", 50}}}}},
+  };
+}
+
+}  // namespace
+
+std::vector<std::string> builtin_names() { return {"city"}; }
+
+Scene load_builtin(const std::string& spec) {
+  size_t q = spec.find('?');
+  std::string name = spec.substr(0, q);
+  auto opts = q == std::string::npos ? std::map<std::string, std::string>{}
+                                     : parse_options(name, spec.substr(q + 1));
+  if (name == "city") {
+    Scene s = load_scene_text(city_scene(opts).dump(), "builtin:" + spec, ".");
+    s.name = "city";
+    return s;
+  }
+  std::string known;
+  for (const auto& n : builtin_names()) known += (known.empty() ? "" : ", ") + n;
+  throw SceneError("builtin:" + name + ": no such built-in scene (have: " + known + ")");
+}
+
+}  // namespace boxwood

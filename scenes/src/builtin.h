@@ -1,0 +1,17 @@
+// Scenes that need no files: builtin:NAME[?key=value&...].
+#pragma once
+#include <string>
+#include <vector>
+
+#include "core/scene.h"
+
+namespace boxwood {
+
+// Names of the built-in scenes.
+std::vector<std::string> builtin_names();
+
+// `spec` is what follows "builtin:", e.g. "city" or "city?size=8&unique=1".
+// Throws SceneError for an unknown name or option.
+Scene load_builtin(const std::string& spec);
+
+}  // namespace boxwood

@@ -1,0 +1,22 @@
+// Parsers for the command line's compound values. Each throws
+// std::invalid_argument with a message naming the flag.
+#pragma once
+#include <string>
+
+#include "core/vec.h"
+
+namespace boxwood {
+
+struct Size2 {
+  int w = 0, h = 0;
+};
+struct Shard {
+  int index = 0, count = 1;
+};
+
+Size2 parse_size(const std::string& flag, const std::string& v);  // "WxH", 1..32768 each
+Vec3 parse_vec3(const std::string& flag, const std::string& v);    // "X,Y,Z", finite
+Shard parse_shard(const std::string& flag, const std::string& v);  // "I/N", 0 <= I < N
+double parse_number(const std::string& flag, const std::string& v);
+
+}  // namespace boxwood

@@ -1,0 +1,13 @@
+// The subcommands of `boxwood`; each registers its flags and runs.
+#pragma once
+#include <CLI/CLI.hpp>
+#include <functional>
+
+namespace boxwood {
+
+using Command = std::function<int()>;
+
+Command add_render_command(CLI::App& app);
+Command add_info_command(CLI::App& app);
+
+}  // namespace boxwood

@@ -1,0 +1,24 @@
+// Writing images through OpenImageIO. 8-bit formats get the sRGB transfer
+// curve; EXR and float TIFF keep linear light.
+#pragma once
+#include <string>
+
+#include "core/image.h"
+
+namespace boxwood {
+
+// True for the extensions we write: .png .jpg .jpeg .exr .tif .tiff.
+bool supported_image_path(const std::string& path);
+
+// Encoded bytes of the image in the format named by `ext` ("png", "jpg", "exr").
+std::string encode_image(const Image& img, const std::string& ext);
+
+// Writes atomically (a temporary file beside `path`, then a rename). Throws
+// std::runtime_error with the reason on failure.
+void write_image(const Image& img, const std::string& path);
+
+// Reads any image OpenImageIO knows, as linear RGB (8-bit files are decoded
+// from sRGB). Throws std::runtime_error on failure.
+Image read_image(const std::string& path);
+
+}  // namespace boxwood

@@ -1,0 +1,16 @@
+// SOURCE on the command line: a scene file, a store, or builtin:NAME.
+#pragma once
+#include <string>
+
+#include "core/scene.h"
+
+namespace boxwood {
+
+struct SourceOptions {
+  double cache_mb = 0;  // working-set budget for stores; 0: unlimited
+};
+
+// Throws std::runtime_error (SceneError, StoreError) with a one-line reason.
+Scene open_source(const std::string& source, const SourceOptions& options);
+
+}  // namespace boxwood

@@ -1,0 +1,13 @@
+// The stats JSON of `render --stats` and /api/stats (DESIGN.md).
+#pragma once
+#include <nlohmann/json.hpp>
+
+#include "core/render.h"
+
+namespace boxwood {
+
+nlohmann::json stats_json(const Scene& scene, const RenderResult& r, const RenderSettings& s);
+nlohmann::json counts_json(const NodeCounts& c);
+nlohmann::json cache_json(const CacheCounters& c);
+
+}  // namespace boxwood
