@@ -34,19 +34,12 @@ uint64_t TraceCounters::total_nodes_visited() const {
   return s;
 }
 
-namespace {
-
-// The path from the root names a terminal instance: the same shared node under
-// two edges is two surfaces.
 uint64_t extend_path(uint64_t path, uint64_t edge) {
   uint64_t z = path + 0x9E3779B97F4A7C15ull * (edge + 1);
   z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
   z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
   return z ^ (z >> 31);
 }
-constexpr uint64_t kRootPath = 0x5bd1e9955bd1e995ull;
-
-}  // namespace
 
 // One link per level from the root: the map into this node's frame.
 struct Tracer::Frame {

@@ -48,6 +48,12 @@ struct Footprint {
   double lod_px = 0;
 };
 
+// The path from the root names a terminal instance (Hit::surface): the same
+// shared node under two edges is two surfaces. extend_path(p, i) is the path
+// of the i-th child of the node with path p; the root's is kRootPath.
+uint64_t extend_path(uint64_t path, uint64_t edge_index);
+constexpr uint64_t kRootPath = 0x5bd1e9955bd1e995ull;
+
 // Deeper than this is taken for a cycle in a damaged store.
 constexpr int kMaxDepth = 1000;
 
