@@ -47,24 +47,6 @@ Affine Affine::from_basis(Vec3 x, Vec3 y, Vec3 z, Vec3 origin) {
   return a;
 }
 
-Vec3 Affine::point(Vec3 p) const {
-  return {m[0][0] * p.x + m[0][1] * p.y + m[0][2] * p.z + m[0][3],
-          m[1][0] * p.x + m[1][1] * p.y + m[1][2] * p.z + m[1][3],
-          m[2][0] * p.x + m[2][1] * p.y + m[2][2] * p.z + m[2][3]};
-}
-
-Vec3 Affine::vector(Vec3 v) const {
-  return {m[0][0] * v.x + m[0][1] * v.y + m[0][2] * v.z,
-          m[1][0] * v.x + m[1][1] * v.y + m[1][2] * v.z,
-          m[2][0] * v.x + m[2][1] * v.y + m[2][2] * v.z};
-}
-
-Vec3 Affine::transpose_vector(Vec3 v) const {
-  return {m[0][0] * v.x + m[1][0] * v.y + m[2][0] * v.z,
-          m[0][1] * v.x + m[1][1] * v.y + m[2][1] * v.z,
-          m[0][2] * v.x + m[1][2] * v.y + m[2][2] * v.z};
-}
-
 double Affine::determinant() const {
   return m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
          m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +

@@ -20,10 +20,22 @@ struct Affine {
   // Columns are the images of the x, y, z axes; `origin` the image of 0.
   static Affine from_basis(Vec3 x, Vec3 y, Vec3 z, Vec3 origin);
 
-  Vec3 point(Vec3 p) const;
-  Vec3 vector(Vec3 v) const;
+  Vec3 point(Vec3 p) const {
+    return {m[0][0] * p.x + m[0][1] * p.y + m[0][2] * p.z + m[0][3],
+            m[1][0] * p.x + m[1][1] * p.y + m[1][2] * p.z + m[1][3],
+            m[2][0] * p.x + m[2][1] * p.y + m[2][2] * p.z + m[2][3]};
+  }
+  Vec3 vector(Vec3 v) const {
+    return {m[0][0] * v.x + m[0][1] * v.y + m[0][2] * v.z,
+            m[1][0] * v.x + m[1][1] * v.y + m[1][2] * v.z,
+            m[2][0] * v.x + m[2][1] * v.y + m[2][2] * v.z};
+  }
   // Lᵀ v: carries a normal from this map's destination frame back to its source.
-  Vec3 transpose_vector(Vec3 v) const;
+  Vec3 transpose_vector(Vec3 v) const {
+    return {m[0][0] * v.x + m[1][0] * v.y + m[2][0] * v.z,
+            m[0][1] * v.x + m[1][1] * v.y + m[2][1] * v.z,
+            m[0][2] * v.x + m[1][2] * v.y + m[2][2] * v.z};
+  }
   Vec3 translation() const { return {m[0][3], m[1][3], m[2][3]}; }
   Vec3 column(int c) const { return {m[0][c], m[1][c], m[2][c]}; }
   double determinant() const;

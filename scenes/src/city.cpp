@@ -98,10 +98,20 @@ class CityBuilder {
           ws.push_back({w, T(x0 + i * pitch, 0, 0) * Affine::rotate({1, 0, 0}, 90)});
         return b_.group(ws);
       });
-      std::vector<Placed> rows;
-      for (int f = 0; f < floors; ++f)
-        rows.push_back({strip, T(0, 0, f * floor_h + sill + win_h / 2)});
-      return b_.group(rows);
+      // Floors in stacks of about √floors: a wide, shallow hierarchy, as the
+      // paper recommends, instead of one long list of strips.
+      int per_stack = std::max(1, static_cast<int>(std::lround(std::sqrt(floors))));
+      std::vector<Placed> stacks;
+      for (int f0 = 0; f0 < floors; f0 += per_stack) {
+        int n = std::min(per_stack, floors - f0);
+        Part stack = shared(key + "stack" + std::to_string(n), [&] {
+          std::vector<Placed> rows;
+          for (int f = 0; f < n; ++f) rows.push_back({strip, T(0, 0, f * floor_h)});
+          return b_.group(rows);
+        });
+        stacks.push_back({stack, T(0, 0, f0 * floor_h + sill + win_h / 2)});
+      }
+      return b_.group(stacks);
     });
   }
 
