@@ -65,35 +65,29 @@ struct Tracer::Search {
   bool done = false;
 };
 
-Hit Tracer::nearest(RayType type, const Ray& world, double tmin, double tmax,
-                    const Footprint& fp, uint64_t exclude) {
-  Search s{type, true, tmin, tmax, fp, exclude, {}};
-  counters_.rays[static_cast<int>(type)]++;
+void Tracer::search(Search& s, const Ray& world) {
+  counters_.rays[static_cast<int>(s.type)]++;
   scratch_.clear();
   Ray r = transform(scene_.root.to_child, world);
   Interval iv;
-  counters_.box_tests[static_cast<int>(type)]++;
-  if (slab_test(scene_.root.child_half, r, tmin, tmax, &iv)) {
-    NodePtr root = scene_.nodes->get(scene_.root.child);
-    Frame f{&scene_.root.to_child, nullptr, kRootPath};
-    visit(s, *root, r, f, 0);
-  }
+  counters_.box_tests[static_cast<int>(s.type)]++;
+  if (!slab_test(scene_.root.child_half, r, s.tmin, s.tmax, &iv)) return;
+  NodePtr root = scene_.nodes->get(scene_.root.child);
+  Frame f{&scene_.root.to_child, nullptr, kRootPath};
+  visit(s, *root, r, f, 0);
+}
+
+Hit Tracer::nearest(RayType type, const Ray& world, double tmin, double tmax,
+                    const Footprint& fp, uint64_t exclude) {
+  Search s{type, true, tmin, tmax, fp, exclude, {}};
+  search(s, world);
   return s.best;
 }
 
 double Tracer::transmittance(RayType type, const Ray& world, double tmin, double tmax,
                              uint64_t exclude) {
   Search s{type, false, tmin, tmax, {}, exclude, {}};
-  counters_.rays[static_cast<int>(type)]++;
-  scratch_.clear();
-  Ray r = transform(scene_.root.to_child, world);
-  Interval iv;
-  counters_.box_tests[static_cast<int>(type)]++;
-  if (slab_test(scene_.root.child_half, r, tmin, tmax, &iv)) {
-    NodePtr root = scene_.nodes->get(scene_.root.child);
-    Frame f{&scene_.root.to_child, nullptr, kRootPath};
-    visit(s, *root, r, f, 0);
-  }
+  search(s, world);
   return s.transmit;
 }
 

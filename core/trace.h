@@ -78,6 +78,7 @@ class Tracer {
     uint32_t edge;
   };
   struct Search;
+  void search(Search& s, const Ray& world);
   void visit(Search& s, const Node& node, const Ray& r, const Frame& f, int depth);
   bool gather(Search& s, const Node& node, const Ray& r, size_t* begin);
   void record_terminal(Search& s, const Node& n, double t, const Frame& f, int depth);
