@@ -32,6 +32,19 @@ Part GraphBuilder::terminal(Node n, double area) {
   return p;
 }
 
+Part GraphBuilder::deferred(Node n, const Affine& def_to_node, double area) {
+  n.kind = NodeKind::Deferred;
+  n.summary.albedo = materials_.at(n.material).diffuse;
+  n.summary.coverage = 1;
+  Part p;
+  p.half = n.half;
+  p.summary = n.summary;
+  p.area = area;
+  p.def_to_node = def_to_node;
+  p.node = graph_.add(std::move(n));
+  return p;
+}
+
 Part GraphBuilder::rect(double w, double h, uint32_t material) {
   if (!(w > 0 && h > 0 && std::isfinite(w) && std::isfinite(h)))
     throw std::invalid_argument("a rectangle needs finite positive sides");
@@ -43,8 +56,8 @@ Part GraphBuilder::rect(double w, double h, uint32_t material) {
 }
 
 Part GraphBuilder::point_box(Vec3 centre, Vec3 half, Vec3 normal, uint32_t material) {
-  if (!is_finite(centre) || !is_finite(half) || !is_finite(normal) || half.x < 0 ||
-      half.y < 0 || half.z < 0 || length(normal) == 0)
+  if (!is_finite(centre) || !is_finite(half) || !is_finite(normal) || half.x < 0 || half.y < 0 ||
+      half.z < 0 || length(normal) == 0)
     throw std::invalid_argument("a point-box needs finite non-negative half-sizes and a normal");
   Node n;
   n.half = half;
@@ -87,7 +100,8 @@ Part GraphBuilder::polygon(std::span<const Vec3> pts, uint32_t material) {
   double lo_u = kInfinity, hi_u = -kInfinity, lo_v = kInfinity, hi_v = -kInfinity;
   for (size_t i = 0; i < n; ++i) {
     Vec3 d = pts[i] - centroid;
-    if (std::fabs(dot(d, z)) > 1e-9 * extent) throw std::invalid_argument("a polygon is not planar");
+    if (std::fabs(dot(d, z)) > 1e-9 * extent)
+      throw std::invalid_argument("a polygon is not planar");
     q[i] = {dot(d, u), dot(d, v)};
     lo_u = std::min(lo_u, q[i][0]);
     hi_u = std::max(hi_u, q[i][0]);

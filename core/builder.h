@@ -8,6 +8,7 @@
 
 #include "core/material.h"
 #include "core/node.h"
+#include "core/scene.h"
 
 namespace boxwood {
 
@@ -22,6 +23,20 @@ struct Part {
 struct Placed {
   Part part;
   Affine place;  // the part's definition frame → the group's definition frame
+};
+
+// A streaming build (store/ writes one): told that a piece is finished, it
+// takes every node the graph holds, writes them out and releases them from the
+// graph, so that a scene larger than memory can be built. A node only refers to
+// nodes built before it, so nothing taken refers to what is still to come.
+class GraphSink {
+ public:
+  virtual ~GraphSink() = default;
+  // Takes every node `graph` holds; `finished` is one of them, the top of a
+  // piece that is now complete.
+  virtual void flush(MemoryGraph& graph, NodeId finished) = 0;
+  // Counts over what was taken, for the tree below `root`.
+  virtual NodeCounts counts(NodeId root) const = 0;
 };
 
 class GraphBuilder {
@@ -41,6 +56,9 @@ class GraphBuilder {
   // A closed w×d×h cuboid centred at the origin, outward normals; its opposite
   // faces share one rectangle node.
   Part cuboid(Vec3 size, uint32_t material);
+  // A deferred node (expanded on demand), placed by `def_to_node`; its summary
+  // normal is the caller's, its albedo its material's.
+  Part deferred(Node n, const Affine& def_to_node, double area);
   // A group of placed parts. Throws std::invalid_argument for an empty group
   // or a singular or non-finite placement.
   Part group(std::span<const Placed> children);
@@ -48,12 +66,22 @@ class GraphBuilder {
   // The edge that puts `root` (placed by `place` in the world) under the world.
   Edge root_edge(const Part& root, const Affine& place = Affine::identity()) const;
 
+  // Streams to `sink` at each checkpoint (nullptr: the graph keeps everything).
+  void set_sink(GraphSink* sink) { sink_ = sink; }
+  // `p` is finished: a streaming build writes out everything built so far. A
+  // node is final once built, so any moment would do; checkpoints after whole
+  // pieces let the sink lay each piece out together. Without a sink, a no-op.
+  void checkpoint(const Part& p) {
+    if (sink_) sink_->flush(graph_, p.node);
+  }
+
  private:
   Part terminal(Node n, double area);
   Edge edge_to(const Part& child, const Affine& parent_node_to_def, const Affine& place) const;
 
   MemoryGraph& graph_;
   const std::vector<Material>& materials_;
+  GraphSink* sink_ = nullptr;
 };
 
 // Box corners of `half` under `a`, as an axis-aligned box (min, max).

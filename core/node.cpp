@@ -1,22 +1,27 @@
 #include "core/node.h"
 
+#include "core/expander.h"
+
 #include <stdexcept>
 #include <string>
 
 namespace boxwood {
 
 size_t node_bytes(const Node& n) {
-  return sizeof(Node) + n.edges.capacity() * sizeof(Edge) +
-         n.bounds.capacity() * sizeof(HalfPlane) + n.params.capacity() * sizeof(double);
+  size_t b = sizeof(Node) + n.edges.capacity() * sizeof(Edge) +
+             n.bounds.capacity() * sizeof(HalfPlane) + n.params.capacity() * sizeof(double);
+  for (const Node& c : n.inline_children) b += node_bytes(c);
+  return b;
 }
 
-NodePtr NodeSource::expand(NodeId id, const Node&) {
-  throw std::runtime_error("node " + std::to_string(id) + " is deferred but no expander is set");
+NodePtr NodeSource::expand(NodeId, const Node& deferred) {
+  return expand_uncached(deferred);
 }
 
 NodePtr MemoryGraph::get(NodeId id) {
-  if (id >= nodes_.size()) throw std::runtime_error("node " + std::to_string(id) + " missing");
-  return NodePtr(NodePtr{}, &nodes_[id]);  // aliasing, no control block
+  if (id - first_ >= nodes_.size())  // ids below first_ wrap around
+    throw std::runtime_error("node " + std::to_string(id) + " missing");
+  return NodePtr(NodePtr{}, &nodes_[id - first_]);  // aliasing, no control block
 }
 
 }  // namespace boxwood

@@ -39,8 +39,11 @@ struct Node {
   Vec3 half;  // the box: faces at ±half
   Summary summary;
 
-  // Interior.
+  // Interior. When `inline_children` is not empty it holds the children
+  // themselves, parallel to `edges` (an expansion's children exist only as part
+  // of it); otherwise children are fetched by id.
   std::vector<Edge> edges;
+  std::vector<Node> inline_children;
 
   // Terminal: the surface's normal (the data's, not the box's), its material
   // and, for a flat box, extra bounds that cut the rectangle to a polygon.
@@ -49,7 +52,9 @@ struct Node {
   std::vector<HalfPlane> bounds;
 
   // Deferred: resolved by the working set through expander `expander` with
-  // these parameters (a patch, a grid node, a generator).
+  // these parameters (a patch, a grid node, a generator). A search may stop at
+  // a deferred node smaller than its tolerance and take it for a point-box
+  // with `summary.normal` and `material`.
   uint32_t expander = 0;
   std::vector<double> params;
 };
@@ -73,7 +78,8 @@ class NodeSource {
   virtual ~NodeSource() = default;
   // The node with this id; throws std::runtime_error if it cannot be had.
   virtual NodePtr get(NodeId id) = 0;
-  // The expansion of a deferred node (itself an interior or terminal node).
+  // The expansion of a deferred node (itself an interior or terminal node);
+  // `id` is the key it may be cached under (derived_id for inline children).
   virtual NodePtr expand(NodeId id, const Node& deferred);
   virtual CacheCounters cache_counters() const { return {}; }
 };
@@ -84,15 +90,25 @@ class MemoryGraph final : public NodeSource {
  public:
   NodeId add(Node n) {
     nodes_.push_back(std::move(n));
-    return nodes_.size() - 1;
+    return first_ + nodes_.size() - 1;
   }
-  Node& at(NodeId id) { return nodes_.at(id); }
-  const Node& at(NodeId id) const { return nodes_.at(id); }
-  size_t size() const { return nodes_.size(); }
+  Node& at(NodeId id) { return nodes_.at(id - first_); }
+  const Node& at(NodeId id) const { return nodes_.at(id - first_); }
+  size_t size() const { return nodes_.size(); }  // nodes held
   NodePtr get(NodeId id) override;
+
+  // The ids held are first_id() .. end_id()-1. A streaming build (GraphSink)
+  // writes the nodes out and releases them; the numbering goes on.
+  NodeId first_id() const { return first_; }
+  NodeId end_id() const { return first_ + nodes_.size(); }
+  void release() {
+    first_ = end_id();
+    std::vector<Node>().swap(nodes_);
+  }
 
  private:
   std::vector<Node> nodes_;
+  NodeId first_ = 0;
 };
 
 }  // namespace boxwood

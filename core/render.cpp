@@ -45,6 +45,8 @@ void check(const RenderSettings& s) {
   if (s.shards < 1 || s.shard < 0 || s.shard >= s.shards)
     throw std::invalid_argument("shard must be I/N with 0 <= I < N");
   if (s.threads < 0) throw std::invalid_argument("threads must be >= 0");
+  if (!(s.tol_px > 0) || !std::isfinite(s.tol_px))
+    throw std::invalid_argument("tol must be a finite number > 0");
 }
 
 }  // namespace
@@ -85,7 +87,7 @@ RenderResult render(const Scene& scene, const View& view, const RenderSettings& 
         Color sum{0, 0, 0};
         for (int k = 0; k < s.spp; ++k) {
           Ray r = cam.ray(fx + xy[2 * k], fy + xy[2 * k + 1]);
-          Footprint fp{0, cam.pixel_spread(), s.lod_px};
+          Footprint fp{0, cam.pixel_spread(), s.lod_px, s.tol_px};
           sum += shader.radiance(r, fp);
         }
         result.image.set(x, y, sum / s.spp);

@@ -16,9 +16,10 @@ struct RenderSettings {
   // the window's top-left pixel in it: a tile of a deep-zoom pyramid.
   double full_width = 0, full_height = 0;
   double offset_x = 0, offset_y = 0;
-  int spp = 1;          // samples per pixel
-  double lod_px = 0;    // resolution clipping: 0 searches to the terminals
-  int threads = 0;      // 0: all cores
+  int spp = 1;                // samples per pixel
+  double lod_px = 0;          // resolution clipping: 0 searches to the terminals
+  double tol_px = 0.5;        // expanded surfaces stop subdividing under this many pixels
+  int threads = 0;            // 0: all cores
   int shard = 0, shards = 1;  // render only tiles with index % shards == shard
   // Called now and then from worker threads with (tiles done, tiles total).
   std::function<void(int, int)> progress;

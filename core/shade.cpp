@@ -1,10 +1,13 @@
 #include "core/shade.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace boxwood {
 
-Vec3 reflect(Vec3 d, Vec3 n) { return d - n * (2 * dot(d, n)); }
+Vec3 reflect(Vec3 d, Vec3 n) {
+  return d - n * (2 * dot(d, n));
+}
 
 bool refract(Vec3 d, Vec3 n, double eta, Vec3* out) {
   double cosi = -dot(d, n);
@@ -25,7 +28,8 @@ double spawn_offset(Vec3 o, Vec3 p) {
 
 }  // namespace
 
-Color Shader::direct(const Material& m, Vec3 p, Vec3 n, Vec3 ng, Vec3 view, uint64_t surface) {
+Color Shader::direct(const Material& m, Vec3 p, Vec3 n, Vec3 ng, Vec3 view, uint64_t surface,
+                     const Footprint& fp, double offset) {
   Color c = scene_.ambient * m.diffuse * m.ambient;
   for (const Light& light : scene_.lights) {
     Vec3 l;
@@ -43,8 +47,8 @@ Color Shader::direct(const Material& m, Vec3 p, Vec3 n, Vec3 ng, Vec3 view, uint
     if (ndotl <= 0 || dot(ng, l) <= 0) continue;  // the light is behind this side
     double visible = 1;
     if (plan_.shadows && light.shadows) {
-      Ray sr{p + ng * spawn_offset(p, p), l};
-      visible = tracer_.transmittance(RayType::Shadow, sr, 0, dist, surface);
+      Ray sr{p + ng * offset, l};
+      visible = tracer_.transmittance(RayType::Shadow, sr, 0, dist, fp, surface);
       if (visible == 0) continue;
     }
     Color lc = light.color * visible;
@@ -68,19 +72,21 @@ Color Shader::trace(RayType type, const Ray& ray, const Footprint& fp, int depth
   Vec3 ng = entering ? h.geom_normal : -h.geom_normal;
   Vec3 n = dot(h.normal, ng) < 0 ? -h.normal : h.normal;
 
+  // Secondary rays leave from where the pixel's footprint has grown to, and
+  // clear the surface by its rounding error or by its box (point-boxes).
+  double off = std::max(spawn_offset(ray.o, p), h.uncertainty);
+  Footprint next{fp.width0 + fp.spread * h.t, fp.spread, 0, fp.tol_px};  // no clipping
   if (h.summary) {
     Material m;
     m.diffuse = h.albedo;
-    Color c = direct(m, p, n, ng, view, h.surface);
+    Color c = direct(m, p, n, ng, view, h.surface, next, off);
     return c * h.coverage + scene_.background * (1 - h.coverage);
   }
 
   const Material& m = scene_.materials.at(h.material);
-  Color c = direct(m, p, n, ng, view, h.surface);
+  Color c = direct(m, p, n, ng, view, h.surface, next, off);
   if (depth >= plan_.max_depth) return c;
 
-  double off = spawn_offset(ray.o, p);
-  Footprint next{fp.width0 + fp.spread * h.t, fp.spread, 0};  // no clipping after a bounce
   Color mirror{0, 0, 0};
   bool traced_mirror = false;
   auto mirror_ray = [&](RayType as) {

@@ -18,7 +18,8 @@ class Shader {
 
  private:
   Color trace(RayType type, const Ray& ray, const Footprint& fp, int depth, uint64_t exclude);
-  Color direct(const Material& m, Vec3 p, Vec3 n, Vec3 ng, Vec3 view, uint64_t surface);
+  Color direct(const Material& m, Vec3 p, Vec3 n, Vec3 ng, Vec3 view, uint64_t surface,
+               const Footprint& fp, double offset);
 
   const Scene& scene_;
   const EffectPlan& plan_;

@@ -77,36 +77,54 @@ void Tracer::search(Search& s, const Ray& world) {
   visit(s, *root, r, f, 0);
 }
 
-Hit Tracer::nearest(RayType type, const Ray& world, double tmin, double tmax,
-                    const Footprint& fp, uint64_t exclude) {
+Hit Tracer::nearest(RayType type, const Ray& world, double tmin, double tmax, const Footprint& fp,
+                    uint64_t exclude) {
   Search s{type, true, tmin, tmax, fp, exclude, {}};
   search(s, world);
   return s.best;
 }
 
 double Tracer::transmittance(RayType type, const Ray& world, double tmin, double tmax,
-                             uint64_t exclude) {
-  Search s{type, false, tmin, tmax, {}, exclude, {}};
+                             const Footprint& fp, uint64_t exclude) {
+  Search s{type, false, tmin, tmax, {fp.width0, fp.spread, 0, fp.tol_px}, exclude, {}};
   search(s, world);
   return s.transmit;
 }
 
-void Tracer::record_terminal(Search& s, const Node& n, double t, const Frame& f, int depth) {
+void Tracer::record_surface(Search& s, double t, const Frame& f, int depth, const Node& n,
+                            Vec3 geom_local, double uncertainty) {
   if (s.nearest) {
     if (t >= s.best.t) return;
     s.best.t = t;
     s.tmax = t;
-    s.best.normal = f.normal_to_world(n.normal);
-    s.best.geom_normal = f.normal_to_world(geometric_normal(n));
+    s.best.normal = f.normal_to_world(n.kind == NodeKind::Terminal ? n.normal : n.summary.normal);
+    s.best.geom_normal = f.normal_to_world(geom_local);
     s.best.material = n.material;
     s.best.surface = f.path;
     s.best.depth = depth;
     s.best.summary = false;
+    s.best.uncertainty = uncertainty;
     return;
   }
   double kt = n.material < scene_.materials.size() ? scene_.materials[n.material].transmit : 0.0;
   s.transmit *= kt;
   if (s.transmit == 0.0) s.done = true;
+}
+
+void Tracer::record_summary(Search& s, double t, const Frame& f, int depth, const Summary& sum,
+                            double size) {
+  counters_.clipped++;
+  if (t >= s.best.t) return;
+  s.best.t = t;
+  s.tmax = t;
+  s.best.normal = f.normal_to_world(sum.normal);
+  s.best.geom_normal = s.best.normal;
+  s.best.surface = f.path;
+  s.best.depth = depth;
+  s.best.summary = true;
+  s.best.albedo = sum.albedo;
+  s.best.coverage = sum.coverage;
+  s.best.uncertainty = size;
 }
 
 bool Tracer::gather(Search& s, const Node& node, const Ray& r, size_t* begin) {
@@ -137,7 +155,7 @@ void Tracer::visit(Search& s, const Node& node, const Ray& r, const Frame& f, in
   if (node.kind == NodeKind::Terminal) {
     double t;
     if (f.path != s.exclude && intersect_terminal(node, r, s.tmin, s.tmax, &t))
-      record_terminal(s, node, t, f, depth);
+      record_surface(s, t, f, depth, node, geometric_normal(node), 0);
     return;
   }
   if (node.kind == NodeKind::Deferred)
@@ -153,28 +171,33 @@ void Tracer::visit(Search& s, const Node& node, const Ray& r, const Frame& f, in
     }
     const Edge& e = node.edges[c.edge];
     Frame cf{&e.to_child, &f, extend_path(f.path, c.edge)};
-    if (s.nearest && s.fp.lod_px > 0 && c.t0 > 0) {
-      double size = 2 * length(e.child_half) / length(c.ray.d);
-      double footprint = s.fp.width0 + s.fp.spread * c.t0;
-      if (size < s.fp.lod_px * footprint) {
-        counters_.clipped++;
-        double t = std::max(c.t0, s.tmin);
-        if (t < s.best.t) {
-          s.best.t = t;
-          s.tmax = t;
-          s.best.normal = cf.normal_to_world(e.child_summary.normal);
-          s.best.geom_normal = s.best.normal;
-          s.best.surface = cf.path;
-          s.best.depth = depth + 1;
-          s.best.summary = true;
-          s.best.albedo = e.child_summary.albedo;
-          s.best.coverage = e.child_summary.coverage;
-        }
+    // The child's size along the ray, against one pixel's footprint where the
+    // ray enters it (both in world units).
+    double size = 2 * length(e.child_half) / length(c.ray.d);
+    double footprint = s.fp.width0 + s.fp.spread * std::max(c.t0, 0.0);
+    if (s.nearest && s.fp.lod_px > 0 && c.t0 > 0 && size < s.fp.lod_px * footprint) {
+      record_summary(s, std::max(c.t0, s.tmin), cf, depth + 1, e.child_summary, size);
+      continue;
+    }
+    const Node* child;
+    NodePtr hold;
+    if (node.inline_children.empty()) {
+      hold = scene_.nodes->get(e.child);
+      child = hold.get();
+    } else {
+      child = &node.inline_children[c.edge];
+    }
+    if (child->kind == NodeKind::Deferred) {
+      // Small enough: the expansion's surface is within tolerance of this box,
+      // so the box is the point-box the paper's subdivision ends at.
+      if (s.fp.tol_px > 0 && size < s.fp.tol_px * footprint) {
+        if (cf.path != s.exclude && c.t0 > s.tmin)
+          record_surface(s, c.t0, cf, depth + 1, *child, child->summary.normal, size);
         continue;
       }
+      hold = scene_.nodes->expand(e.child, *child);
+      child = hold.get();
     }
-    NodePtr child = scene_.nodes->get(e.child);
-    if (child->kind == NodeKind::Deferred) child = scene_.nodes->expand(e.child, *child);
     visit(s, *child, c.ray, cf, depth + 1);
   }
   scratch_.resize(begin);

@@ -36,16 +36,21 @@ struct Hit {
   bool summary = false;
   Color albedo;
   double coverage = 1;
+  // How far the true surface may lie from the hit point, in world units: 0 for
+  // an exact (flat) terminal, the box size for a point-box or a summary.
+  double uncertainty = 0;
 
   bool found() const { return t < kInfinity; }
 };
 
 // A pixel's footprint along the ray, in world units: width0 + spread·t, for a
 // ray whose world direction has unit length. Nodes whose size is under lod_px
-// footprints are not searched; their summary is shaded instead.
+// footprints are not searched; their summary is shaded instead. Deferred
+// nodes under tol_px footprints are not expanded; they are taken as point-boxes.
 struct Footprint {
   double width0 = 0, spread = 0;
   double lod_px = 0;
+  double tol_px = 0;
 };
 
 // The path from the root names a terminal instance (Hit::surface): the same
@@ -68,7 +73,7 @@ class Tracer {
   // Fraction of light passing along the ray in [tmin, tmax]: 0 when an opaque
   // surface is in the way, the product of k_t of transparent ones otherwise.
   double transmittance(RayType type, const Ray& world, double tmin, double tmax,
-                       uint64_t exclude);
+                       const Footprint& fp, uint64_t exclude);
 
  private:
   struct Frame;
@@ -81,7 +86,10 @@ class Tracer {
   void search(Search& s, const Ray& world);
   void visit(Search& s, const Node& node, const Ray& r, const Frame& f, int depth);
   bool gather(Search& s, const Node& node, const Ray& r, size_t* begin);
-  void record_terminal(Search& s, const Node& n, double t, const Frame& f, int depth);
+  void record_surface(Search& s, double t, const Frame& f, int depth, const Node& n,
+                      Vec3 geom_local, double uncertainty);
+  void record_summary(Search& s, double t, const Frame& f, int depth, const Summary& sum,
+                      double size);
 
   const Scene& scene_;
   TraceCounters& counters_;

@@ -43,10 +43,14 @@ long integer(const std::string& name, const std::string& key, const std::string&
 json city_scene(const std::map<std::string, std::string>& opts) {
   json city = {{"type", "city"}, {"size", 0}, {"seed", 1}, {"unique", false}};
   for (const auto& [k, v] : opts) {
-    if (k == "size") city["size"] = integer("city", k, v, 0, 12);
-    else if (k == "seed") city["seed"] = integer("city", k, v, 0, 1000000);
-    else if (k == "unique") city["unique"] = integer("city", k, v, 0, 1) == 1;
-    else throw SceneError("builtin:city: unknown option '" + k + "' (size, seed, unique)");
+    if (k == "size")
+      city["size"] = integer("city", k, v, 0, 12);
+    else if (k == "seed")
+      city["seed"] = integer("city", k, v, 0, 1000000);
+    else if (k == "unique")
+      city["unique"] = integer("city", k, v, 0, 1) == 1;
+    else
+      throw SceneError("builtin:city: unknown option '" + k + "' (size, seed, unique)");
   }
   int size = city["size"];
   double extent = kDistrictSize * std::pow(2.0, size);  // the whole city, for the overview
@@ -55,9 +59,9 @@ json city_scene(const std::map<std::string, std::string>& opts) {
       {"name", "city"},
       {"definitions", {{"city", city}}},
       {"root", json::array({{{"ref", "city"}}})},
-      {"lights",
-       json::array({{{"type", "directional"}, {"direction", {0.55, -0.45, -0.70}},
-                     {"color", {1.0, 0.95, 0.86}}}})},
+      {"lights", json::array({{{"type", "directional"},
+                               {"direction", {0.55, -0.45, -0.70}},
+                               {"color", {1.0, 0.95, 0.86}}}})},
       {"ambient", {0.28, 0.30, 0.34}},
       {"background", {0.55, 0.68, 0.86}},
       {"effects", {{"shadows", true}, {"reflection", true}, {"max_depth", 3}}},
@@ -73,9 +77,39 @@ json city_scene(const std::map<std::string, std::string>& opts) {
   };
 }
 
+json teapot_scene(const std::map<std::string, std::string>& opts) {
+  if (!opts.empty()) throw SceneError("builtin:teapot: takes no options");
+  return json::parse(R"({
+    "name": "teapot",
+    "materials": {
+      "porcelain": {"diffuse": [0.82, 0.80, 0.74], "specular": 0.6, "shininess": 60},
+      "floor": {"diffuse": [0.35, 0.38, 0.42], "reflect": 0.2}
+    },
+    "definitions": {
+      "teapot": {"type": "bezier", "file": "builtin:teapot", "material": "porcelain"},
+      "floor": {"type": "rect", "size": [24, 24], "material": "floor"}
+    },
+    "root": [{"ref": "teapot"}, {"ref": "floor"}],
+    "lights": [{"type": "point", "position": [-6, -8, 10], "color": [0.9, 0.88, 0.82]},
+               {"type": "directional", "direction": [0.4, 0.6, -0.5], "color": [0.25, 0.25, 0.3],
+                "shadows": false}],
+    "ambient": [0.12, 0.12, 0.14],
+    "background": [0.04, 0.05, 0.07],
+    "effects": {"shadows": true, "reflection": true, "max_depth": 2},
+    "views": {
+      "default": {"eye": [2.5, -9, 5], "look": [0.2, 0, 1.4], "fov": 40},
+      "spout": {"eye": [6.5, -3, 2.6], "look": [2.6, 0, 1.6], "fov": 30},
+      "lid": {"eye": [0.01, 0, 9], "look": [0, 0, 2.4], "up": [0, 1, 0], "fov": 25},
+      "side": {"eye": [0.2, -10, 1.6], "look": [0.2, 0, 1.6], "fov": 45}
+    }
+  })");
+}
+
 }  // namespace
 
-std::vector<std::string> builtin_names() { return {"city"}; }
+std::vector<std::string> builtin_names() {
+  return {"city", "teapot"};
+}
 
 Scene load_builtin(const std::string& spec) {
   size_t q = spec.find('?');
@@ -87,6 +121,7 @@ Scene load_builtin(const std::string& spec) {
     s.name = "city";
     return s;
   }
+  if (name == "teapot") return load_scene_text(teapot_scene(opts).dump(), "builtin:teapot", ".");
   std::string known;
   for (const auto& n : builtin_names()) known += (known.empty() ? "" : ", ") + n;
   throw SceneError("builtin:" + name + ": no such built-in scene (have: " + known + ")");

@@ -8,9 +8,13 @@
 #include <sstream>
 
 #include "core/graph_stats.h"
+#include "core/patch_expander.h"
+#include "scenes/src/bpt.h"
 #include "scenes/src/city.h"
 
 namespace boxwood {
+
+extern const char* const kTeapotBpt;  // teapot_data.cpp, generated from scenes/teapot.bpt
 
 using nlohmann::json;
 
@@ -178,7 +182,8 @@ Affine SceneReader::transform(const json& ref, const std::string& where) {
       step = Affine::scale(v);
     } else if (op.contains("matrix")) {
       const json& m = op["matrix"];
-      if (!m.is_array() || m.size() != 12) fail(wi + ".matrix", "expected 12 numbers (3 rows of 4)");
+      if (!m.is_array() || m.size() != 12)
+        fail(wi + ".matrix", "expected 12 numbers (3 rows of 4)");
       for (int k = 0; k < 12; ++k) step.m[k / 4][k % 4] = number(m[k], wi + ".matrix");
       if (!step.inverse()) fail(wi + ".matrix", "the matrix is singular");
     } else {
@@ -273,7 +278,20 @@ Part SceneReader::build(const json& def, const std::string& w) {
                            }};
       return build_city(ctx, o);
     }
-    if (type == "bezier" || type == "vdb" || type == "mesh" || type == "tree")
+    if (type == "bezier") {
+      only_keys(def, w, {"type", "file", "material"});
+      if (!def.contains("file")) fail(w, "a bezier definition needs \"file\" (a .bpt file)");
+      std::string file = string(def["file"], w + ".file");
+      auto patches = file == "builtin:teapot"
+                         ? parse_bpt(kTeapotBpt, "builtin:teapot")
+                         : read_bpt_file(file.front() == '/' ? file : base_dir_ + "/" + file);
+      register_patch_expander();
+      uint32_t m = material_of(def, w);
+      std::vector<Placed> placed;
+      for (const BezierPatch& b : patches) placed.push_back({add_patch(*builder_, b, m), {}});
+      return builder_->group(placed);
+    }
+    if (type == "vdb" || type == "mesh" || type == "tree")
       fail(w + ".type", "definition type '" + type + "' is not supported by this build yet");
   } catch (const std::invalid_argument& e) {
     fail(w, e.what());
@@ -337,10 +355,14 @@ void SceneReader::read_effects(Scene& s) {
   const json& e = doc_["effects"];
   const std::string w = "effects";
   auto set = [&](const std::string& name, const std::string& where) {
-    if (name == "shadows") s.effects.shadows = true;
-    else if (name == "reflection") s.effects.reflection = true;
-    else if (name == "refraction") s.effects.refraction = true;
-    else fail(where, "unknown effect '" + name + "' (shadows, reflection, refraction)");
+    if (name == "shadows")
+      s.effects.shadows = true;
+    else if (name == "reflection")
+      s.effects.reflection = true;
+    else if (name == "refraction")
+      s.effects.refraction = true;
+    else
+      fail(where, "unknown effect '" + name + "' (shadows, reflection, refraction)");
   };
   if (e.is_array()) {
     for (size_t i = 0; i < e.size(); ++i) {
@@ -366,8 +388,8 @@ void SceneReader::read_effects(Scene& s) {
 Scene SceneReader::read() {
   object(doc_, "the document");
   only_keys(doc_, "the document",
-            {"name", "materials", "definitions", "root", "lights", "views", "effects",
-             "background", "ambient"});
+            {"name", "materials", "definitions", "root", "lights", "views", "effects", "background",
+             "ambient"});
   if (doc_.contains("definitions")) object(doc_["definitions"], "definitions");
   read_materials();
   auto graph = std::make_shared<MemoryGraph>();

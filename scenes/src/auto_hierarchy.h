@@ -1,0 +1,52 @@
+// Automatic hierarchy construction: top-down partitioning of many placed
+// items (terminals, or whole shared parts) into a shallow, wide hierarchy of
+// boxes oriented to minimise their size (the paper's phrase), each along the
+// principal axes of its cluster. Splits are chosen by the surface-area cost
+// model: a ray that pierces a box pierces a convex box inside it with
+// probability area(inner) / area(outer), so the expected box tests per ray
+// of a hierarchy are 1 + Σ over interior nodes of area(node)/area(root) ·
+// children(node).
+#pragma once
+#include <span>
+#include <vector>
+
+#include "core/builder.h"
+
+namespace boxwood {
+
+struct HierarchyOptions {
+  int branching = 8;      // children of an interior node, 2..64
+  int leaf = 4;           // at most this many items go directly under one node, 1..64
+  bool oriented = true;   // principal-axis boxes; false: axis-aligned in the mesh's frame
+  int bins = 16;          // candidate split planes per axis
+};
+
+// Checks the ranges above; throws std::invalid_argument.
+void check_options(const HierarchyOptions& o);
+
+// What the hierarchy is built over. Items are made only when their parent is
+// assembled, so a large mesh never holds a Part per triangle at once.
+class HierarchyItems {
+ public:
+  virtual ~HierarchyItems() = default;
+  virtual size_t size() const = 0;
+  // Points whose hull bounds item i, in the frame the hierarchy is built in.
+  virtual void points(size_t i, std::vector<Vec3>* out) const = 0;
+  // Builds item i (called exactly once per item).
+  virtual Placed make(size_t i) = 0;
+};
+
+// The corners of a placed part's box, in its parent's frame.
+void box_corners(const Placed& p, std::vector<Vec3>* out);
+
+// Builds the hierarchy over all items (at least one) and returns its root,
+// placed in the items' frame.
+Placed build_hierarchy(GraphBuilder& builder, HierarchyItems& items, const HierarchyOptions& o);
+
+// The cost model evaluated on a built graph: expected box tests per ray for
+// rays that pierce the root's box (uniformly distributed lines), counting the
+// root's own test. Shared nodes are walked once; an edge's scale is applied
+// to the areas below it.
+double expected_box_tests(NodeSource& nodes, const Edge& root);
+
+}  // namespace boxwood
