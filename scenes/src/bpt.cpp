@@ -20,7 +20,10 @@ class LineReader {
   std::vector<double> numbers(size_t want, const char* what) {
     std::string line;
     do {
-      if (!std::getline(in_, line)) fail("unexpected end of file, expected " + std::string(what));
+      if (!std::getline(in_, line)) {
+        ++line_no_;  // the line that is missing
+        fail("unexpected end of file, expected " + std::string(what));
+      }
       ++line_no_;
     } while (line.find_first_not_of(" \t\r") == std::string::npos);
     std::vector<double> out;

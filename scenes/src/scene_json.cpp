@@ -9,12 +9,13 @@
 
 #include "core/graph_stats.h"
 #include "core/patch_expander.h"
+#include "core/tree_expander.h"
 #include "scenes/src/bpt.h"
 #include "scenes/src/city.h"
+#include "scenes/src/teapot_data.h"
+#include "scenes/src/mesh_definition.h"
 
 namespace boxwood {
-
-extern const char* const kTeapotBpt;  // teapot_data.cpp, generated from scenes/teapot.bpt
 
 using nlohmann::json;
 
@@ -36,8 +37,8 @@ std::string line_col(const std::string& text, size_t byte) {
 
 class SceneReader {
  public:
-  SceneReader(const json& doc, std::string origin, std::string base_dir)
-      : doc_(doc), origin_(std::move(origin)), base_dir_(std::move(base_dir)) {}
+  SceneReader(const json& doc, std::string origin, std::string base_dir, GraphSink* sink)
+      : doc_(doc), origin_(std::move(origin)), base_dir_(std::move(base_dir)), sink_(sink) {}
 
   Scene read();
 
@@ -60,18 +61,21 @@ class SceneReader {
   Part reference(const json& ref, const std::string& where);
   Part definition(const std::string& name);
   Part build(const json& def, const std::string& where);
+  uint32_t generated_material(const std::string& name, const Material& m);
   void read_lights(Scene& s);
   void read_views(Scene& s);
   void read_effects(Scene& s);
 
   const json& doc_;
   std::string origin_, base_dir_;
+  GraphSink* sink_;
   MemoryGraph* graph_ = nullptr;
   std::unique_ptr<GraphBuilder> builder_;
   std::vector<Material> materials_;
   std::map<std::string, uint32_t> material_index_;
   std::map<std::string, Part> built_;
   std::set<std::string> building_;  // definitions being built: a repeat is a cycle
+  uint64_t merged_ = 0;             // nodes automatic sharing did not store again
 };
 
 void SceneReader::only_keys(const json& j, const std::string& where,
@@ -268,13 +272,7 @@ Part SceneReader::build(const json& def, const std::string& w) {
         o.unique = def["unique"].get<bool>();
       }
       GeneratorContext ctx{*builder_, [this](const std::string& name, const Material& m) {
-                             auto it = material_index_.find(name);
-                             if (it != material_index_.end()) return it->second;
-                             Material named = m;
-                             named.name = name;
-                             material_index_[name] = static_cast<uint32_t>(materials_.size());
-                             materials_.push_back(named);
-                             return material_index_[name];
+                             return generated_material(name, m);
                            }};
       return build_city(ctx, o);
     }
@@ -291,12 +289,49 @@ Part SceneReader::build(const json& def, const std::string& w) {
       for (const BezierPatch& b : patches) placed.push_back({add_patch(*builder_, b, m), {}});
       return builder_->group(placed);
     }
-    if (type == "vdb" || type == "mesh" || type == "tree")
+    if (type == "tree") {
+      only_keys(def, w, {"type", "seed", "depth", "bark", "leaf"});
+      TreeParams t;
+      double depth = number_or(def, "depth", t.depth, w);
+      if (depth < 0 || depth > 10 || depth != std::floor(depth))
+        fail(w + ".depth", "must be an integer from 0 to 10");
+      t.depth = static_cast<int>(depth);
+      double seed = number_or(def, "seed", t.seed, w);
+      if (seed < 0 || seed > 1e9 || seed != std::floor(seed))
+        fail(w + ".seed", "must be a whole number from 0 to 10^9");
+      t.seed = static_cast<uint32_t>(seed);
+      t.bark = def.contains("bark") ? material(string(def["bark"], w + ".bark"), w + ".bark") : 0;
+      t.leaf = def.contains("leaf") ? material(string(def["leaf"], w + ".leaf"), w + ".leaf") : 0;
+      register_tree_expander();
+      return add_tree(*builder_, t);
+    }
+    if (type == "mesh") {
+      MeshContext mc{*graph_, *builder_, base_dir_,
+                     [&](const std::string& n) { return material(n, w + ".material"); },
+                     [this](const std::string& n, const Material& m) {
+                       return generated_material(n, m);
+                     }};
+      MeshStats stats;
+      Part p = build_mesh_definition(def, mc, &stats);
+      merged_ += stats.merged;
+      return p;
+    }
+    if (type == "vdb")
       fail(w + ".type", "definition type '" + type + "' is not supported by this build yet");
   } catch (const std::invalid_argument& e) {
     fail(w, e.what());
   }
   fail(w + ".type", "unknown definition type '" + type + "'");
+}
+
+uint32_t SceneReader::generated_material(const std::string& name, const Material& m) {
+  auto it = material_index_.find(name);
+  if (it != material_index_.end()) return it->second;
+  Material named = m;
+  named.name = name;
+  material_index_[name] = static_cast<uint32_t>(materials_.size());
+  materials_.push_back(named);
+  return material_index_[name];
 }
 
 void SceneReader::read_lights(Scene& s) {
@@ -395,6 +430,7 @@ Scene SceneReader::read() {
   auto graph = std::make_shared<MemoryGraph>();
   graph_ = graph.get();
   builder_ = std::make_unique<GraphBuilder>(*graph_, materials_);
+  builder_->set_sink(sink_);
 
   if (!doc_.contains("root")) fail("root", "a scene needs a \"root\" list of references");
   const json& root = array(doc_["root"], "root");
@@ -417,7 +453,13 @@ Scene SceneReader::read() {
   read_lights(s);
   read_views(s);
   read_effects(s);
-  s.counts = count_nodes(*graph, s.root.child);
+  if (sink_) {
+    builder_->checkpoint(top);  // whatever no checkpoint has taken yet
+    s.counts = sink_->counts(top.node);
+  } else {
+    s.counts = count_nodes(*graph, s.root.child);
+  }
+  s.counts.merged = merged_;
   if (s.views.empty()) {
     // A default view: the whole scene from above a corner.
     Vec3 lo, hi;
@@ -432,7 +474,7 @@ Scene SceneReader::read() {
 }  // namespace
 
 Scene load_scene_text(const std::string& text, const std::string& origin,
-                      const std::string& base_dir) {
+                      const std::string& base_dir, GraphSink* sink) {
   json doc;
   try {
     doc = json::parse(text);
@@ -443,17 +485,17 @@ Scene load_scene_text(const std::string& text, const std::string& origin,
     throw SceneError(origin + ":" + line_col(text, e.byte == 0 ? 0 : e.byte - 1) +
                      ": malformed JSON: " + msg);
   }
-  return SceneReader(doc, origin, base_dir).read();
+  return SceneReader(doc, origin, base_dir, sink).read();
 }
 
-Scene load_scene_file(const std::string& path) {
+Scene load_scene_file(const std::string& path, GraphSink* sink) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw SceneError(path + ": cannot open the scene file");
   std::stringstream ss;
   ss << in.rdbuf();
   if (in.bad()) throw SceneError(path + ": cannot read the scene file");
   std::string dir = path.find('/') == std::string::npos ? "." : path.substr(0, path.rfind('/'));
-  return load_scene_text(ss.str(), path, dir);
+  return load_scene_text(ss.str(), path, dir, sink);
 }
 
 }  // namespace boxwood

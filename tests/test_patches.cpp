@@ -1,0 +1,270 @@
+// Bicubic patches expanded lazily (issue 4): agreement with a dense
+// tessellation of the same patches, no cracks at seams, expansions only where
+// rays pierce, and clear errors for malformed .bpt files.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <set>
+
+#include "core/camera.h"
+#include "core/expander.h"
+#include "core/trace.h"
+#include "scenes/src/bpt.h"
+#include "scenes/src/scene_json.h"
+#include "scenes/src/teapot_data.h"
+
+namespace boxwood {
+namespace {
+
+Scene teapot_only() {
+  return load_scene_text(R"({
+    "definitions": {"teapot": {"type": "bezier", "file": "builtin:teapot"}},
+    "root": [{"ref": "teapot"}],
+    "views": {
+      "default": {"eye": [2.5, -9, 5], "look": [0.2, 0, 1.4], "fov": 40},
+      "spout": {"eye": [6.5, -3, 2.6], "look": [2.9, 0, 2.0], "fov": 14},
+      "seams": {"eye": [0.3, -7, 1.2], "look": [0.3, 0, 1.2], "fov": 30}
+    }})",
+                         "teapot-test", ".");
+}
+
+const View& view(const Scene& s, const std::string& name) {
+  for (const View& v : s.views)
+    if (v.name == name) return v;
+  throw std::runtime_error("no view " + name);
+}
+
+// The reference: every patch tessellated into n×n quads of two triangles,
+// intersected directly (Möller–Trumbore, in double).
+struct Tessellation {
+  struct Tri {
+    Vec3 a, b, c;
+    Vec3 na, nb, nc;  // analytic normals at the vertices
+  };
+  struct PatchTris {
+    Vec3 lo, hi;
+    std::vector<Tri> tris;
+  };
+  std::vector<PatchTris> patches;
+
+  Tessellation(const std::vector<BezierPatch>& ps, int n) {
+    for (const BezierPatch& b : ps) {
+      PatchTris pt{{kInfinity, kInfinity, kInfinity}, {-kInfinity, -kInfinity, -kInfinity}, {}};
+      auto P = [&](int i, int j) { return evaluate(b, double(i) / n, double(j) / n); };
+      auto N = [&](int i, int j) { return patch_normal(b, double(i) / n, double(j) / n); };
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+          pt.tris.push_back(
+              {P(i, j), P(i + 1, j), P(i + 1, j + 1), N(i, j), N(i + 1, j), N(i + 1, j + 1)});
+          pt.tris.push_back(
+              {P(i, j), P(i + 1, j + 1), P(i, j + 1), N(i, j), N(i + 1, j + 1), N(i, j + 1)});
+        }
+      for (const Tri& t : pt.tris)
+        for (Vec3 p : {t.a, t.b, t.c}) pt.lo = vmin(pt.lo, p), pt.hi = vmax(pt.hi, p);
+      patches.push_back(std::move(pt));
+    }
+  }
+
+  bool hit(const Ray& r, double* t_out, Vec3* n_out) const {
+    double best = kInfinity;
+    for (const PatchTris& p : patches) {
+      Interval iv;
+      Vec3 c = (p.lo + p.hi) / 2, h = (p.hi - p.lo) / 2 + Vec3{1e-9, 1e-9, 1e-9};
+      if (!slab_test(h, {r.o - c, r.d}, 0, best, &iv)) continue;
+      for (const Tri& t : p.tris) {
+        Vec3 e1 = t.b - t.a, e2 = t.c - t.a, pv = cross(r.d, e2);
+        double det = dot(e1, pv);
+        if (std::fabs(det) < 1e-300) continue;
+        Vec3 tv = r.o - t.a;
+        double u = dot(tv, pv) / det;
+        if (u < 0 || u > 1) continue;
+        Vec3 qv = cross(tv, e1);
+        double v = dot(r.d, qv) / det;
+        if (v < 0 || u + v > 1) continue;
+        double tt = dot(e2, qv) / det;
+        if (tt > 1e-9 && tt < best) {
+          best = tt;
+          *n_out = normalize(t.na * (1 - u - v) + t.nb * u + t.nc * v);
+        }
+      }
+    }
+    *t_out = best;
+    return best < kInfinity;
+  }
+};
+
+struct Masks {
+  int w, h;
+  std::vector<uint8_t> box, ref;
+  std::vector<double> angle_deg;  // where both hit
+};
+
+Masks compare(const Scene& s, const View& v, int w, int h, double tol) {
+  Tessellation tess(parse_bpt(kTeapotBpt, "teapot"), 24);
+  Camera cam = Camera::from_view(v, w, h);
+  TraceCounters counters;
+  Tracer tracer(s, counters);
+  Masks m{w, h, std::vector<uint8_t>(w * h), std::vector<uint8_t>(w * h), {}};
+  for (int j = 0; j < h; ++j)
+    for (int i = 0; i < w; ++i) {
+      Ray r = cam.ray(i + 0.5, j + 0.5);
+      Hit hb = tracer.nearest(RayType::Primary, r, 0, kInfinity,
+                              Footprint{0, cam.pixel_spread(), 0, tol});
+      double tr;
+      Vec3 nr;
+      bool href = tess.hit(r, &tr, &nr);
+      m.box[j * w + i] = hb.found();
+      m.ref[j * w + i] = href;
+      if (hb.found() && href) {
+        double c = std::fabs(dot(normalize(hb.normal), nr));  // two-sided
+        m.angle_deg.push_back(std::acos(std::min(1.0, c)) * 180 / std::numbers::pi);
+      }
+    }
+  return m;
+}
+
+TEST(Patches, TeapotAgreesWithADenseTessellation) {
+  Scene s = teapot_only();
+  Masks m = compare(s, view(s, "default"), 160, 120, 0.5);
+  int both = 0, either = 0;
+  for (size_t k = 0; k < m.box.size(); ++k) {
+    both += m.box[k] && m.ref[k];
+    either += m.box[k] || m.ref[k];
+  }
+  ASSERT_GT(either, 2000);
+  double agree = double(both) / either;
+  EXPECT_GE(agree, 0.99) << "coverage agreement over the union of the silhouettes";
+  std::sort(m.angle_deg.begin(), m.angle_deg.end());
+  double p95 = m.angle_deg[m.angle_deg.size() * 95 / 100];
+  double median = m.angle_deg[m.angle_deg.size() / 2];
+  EXPECT_LT(median, 2.0);
+  EXPECT_LT(p95, 5.0);
+}
+
+TEST(Patches, NoCracksAtSeams) {
+  // Straight at the body's seams, at a resolution where neighbouring
+  // sub-patches stop at different depths: every pixel inside the reference
+  // silhouette (all 8 neighbours inside too) must be hit.
+  Scene s = teapot_only();
+  Masks m = compare(s, view(s, "seams"), 200, 150, 0.5);
+  int interior = 0, cracks = 0;
+  for (int j = 1; j + 1 < m.h; ++j)
+    for (int i = 1; i + 1 < m.w; ++i) {
+      bool inside = true;
+      for (int dj = -1; dj <= 1; ++dj)
+        for (int di = -1; di <= 1; ++di) inside = inside && m.ref[(j + dj) * m.w + i + di];
+      if (!inside) continue;
+      ++interior;
+      cracks += !m.box[j * m.w + i];
+    }
+  ASSERT_GT(interior, 5000);
+  EXPECT_EQ(cracks, 0);
+}
+
+// Records which deferred nodes a render expands.
+class RecordingSource final : public NodeSource {
+ public:
+  explicit RecordingSource(std::shared_ptr<NodeSource> inner) : inner_(std::move(inner)) {}
+  NodePtr get(NodeId id) override { return inner_->get(id); }
+  NodePtr expand(NodeId id, const Node& d) override {
+    expanded.insert(id);
+    return inner_->expand(id, d);
+  }
+  std::set<NodeId> expanded;
+
+ private:
+  std::shared_ptr<NodeSource> inner_;
+};
+
+TEST(Patches, ExpandsOnlyPatchesTheRaysPierce) {
+  Scene s = teapot_only();
+  auto rec = std::make_shared<RecordingSource>(s.nodes);
+  s.nodes = rec;
+  NodePtr root = s.nodes->get(s.root.child);
+  ASSERT_EQ(root->edges.size(), 32u);
+  const View& v = view(s, "spout");
+  const int w = 96, h = 96;
+  Camera cam = Camera::from_view(v, w, h);
+  TraceCounters counters;
+  Tracer tracer(s, counters);
+  for (int j = 0; j < h; ++j)
+    for (int i = 0; i < w; ++i)
+      tracer.nearest(RayType::Primary, cam.ray(i + 0.5, j + 0.5), 0, kInfinity,
+                     Footprint{0, cam.pixel_spread(), 0, 0.5});
+  // A patch whose box projects entirely outside the image cannot be pierced.
+  auto in_view = [&](const Edge& e) {
+    Affine to_world = *compose(e.to_child, s.root.to_child).inverse();
+    double lo_x = kInfinity, hi_x = -kInfinity, lo_y = kInfinity, hi_y = -kInfinity;
+    for (int c = 0; c < 8; ++c) {
+      Vec3 corner{(c & 1 ? 1 : -1) * e.child_half.x, (c & 2 ? 1 : -1) * e.child_half.y,
+                  (c & 4 ? 1 : -1) * e.child_half.z};
+      Vec3 d = to_world.point(corner) - cam.eye;
+      double z = dot(d, cam.f);
+      if (z <= 0) return true;  // behind or around the eye: count it as visible
+      double x = dot(d, cam.r) / (z * cam.s), y = dot(d, cam.u) / (z * cam.s * h / w);
+      lo_x = std::min(lo_x, x), hi_x = std::max(hi_x, x);
+      lo_y = std::min(lo_y, y), hi_y = std::max(hi_y, y);
+    }
+    return hi_x >= -1 && lo_x <= 1 && hi_y >= -1 && lo_y <= 1;
+  };
+  int visible = 0, expanded = 0;
+  for (const Edge& e : root->edges) {
+    bool vis = in_view(e), exp = rec->expanded.count(e.child) > 0;
+    visible += vis;
+    expanded += exp;
+    EXPECT_TRUE(vis || !exp) << "a patch outside the view was expanded";
+  }
+  // The view holds a corner of the pot: most patches are never touched.
+  EXPECT_GT(expanded, 0);
+  EXPECT_LE(visible, 16);
+  EXPECT_LE(expanded, visible);
+}
+
+TEST(Bpt, MalformedFilesNameTheLine) {
+  auto error_of = [](const std::string& text) {
+    try {
+      parse_bpt(text, "bad.bpt");
+    } catch (const SceneError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  std::string patch = "3 3\n";
+  for (int k = 0; k < 16; ++k) patch += "0 0 " + std::to_string(k) + "\n";
+  EXPECT_NE(error_of("1\n" + patch).find("no error"), std::string::npos);
+  EXPECT_NE(error_of("2\n" + patch).find("bad.bpt:19: unexpected end of file"), std::string::npos);
+  EXPECT_NE(error_of("1\n3 3\n0 0 x\n").find("bad.bpt:3: 'x' is not a number"), std::string::npos);
+  EXPECT_NE(error_of("1\n3 3\n0 0\n").find("bad.bpt:3: expected a control point"),
+            std::string::npos);
+  EXPECT_NE(error_of("1\n2 2\n").find("bad.bpt:2: only bicubic"), std::string::npos);
+  EXPECT_NE(error_of("one\n").find("bad.bpt:1:"), std::string::npos);
+  EXPECT_NE(error_of("0\n").find("bad.bpt:1: the number of patches"), std::string::npos);
+  EXPECT_NE(error_of("1\n" + patch + "junk\n").find("bad.bpt:19: unexpected text"),
+            std::string::npos);
+  EXPECT_NE(error_of("1\n3 3\n0 0 1e999\n").find("bad.bpt:3:"), std::string::npos);
+}
+
+TEST(Patches, SplitHalvesReproduceTheSurface) {
+  auto patches = parse_bpt(kTeapotBpt, "teapot");
+  ASSERT_EQ(patches.size(), 32u);
+  for (const BezierPatch& b : patches) {
+    auto q = split4(b);
+    for (double u : {0.1, 0.37, 0.8})
+      for (double v : {0.05, 0.5, 0.93}) {
+        // (u, v) of the whole patch in the sub-patch that contains it.
+        int iu = u >= 0.5, iv = v >= 0.5;
+        Vec3 p = evaluate(q[2 * iu + iv], 2 * u - iu, 2 * v - iv);
+        EXPECT_LT(length(p - evaluate(b, u, v)), 1e-12);
+      }
+    OrientedBox box = fit_box(b);
+    for (double u = 0; u <= 1; u += 0.125)
+      for (double v = 0; v <= 1; v += 0.125) {
+        Vec3 p = box.to_frame.point(evaluate(b, u, v));
+        for (int a = 0; a < 3; ++a) EXPECT_LE(std::fabs(p[a]), box.half[a] + 1e-12);
+      }
+  }
+}
+
+}  // namespace
+}  // namespace boxwood
