@@ -17,7 +17,7 @@
 
 namespace boxwood {
 
-using nlohmann::json;
+using json = nlohmann::ordered_json;  // keeps the file's order (views: the first is the default)
 
 namespace {
 
