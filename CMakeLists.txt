@@ -36,6 +36,7 @@ endfunction()
 
 add_subdirectory(core)
 add_subdirectory(scenes)
+add_subdirectory(store)
 add_subdirectory(server)
 add_subdirectory(bench)
 

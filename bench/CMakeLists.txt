@@ -1,1 +1,22 @@
+# Micro-benchmarks (Google Benchmark). Built with the project so they cannot
+# rot, never run by ctest: run build/bench/boxwood_micro by hand. The reports
+# of docs/BENCHMARKS.md come from `boxwood bench` (bench/run_foundation.sh).
+find_package(benchmark CONFIG QUIET)
+if(benchmark_FOUND)
+  add_executable(boxwood_micro micro_slab.cpp)
+  boxwood_target(boxwood_micro)
+  target_link_libraries(boxwood_micro PRIVATE boxwood_scenes benchmark::benchmark)
+else()
+  message(STATUS "Google Benchmark not found: bench/boxwood_micro is not built")
+endif()
 
+# The race against Embree (issue 7): a benchmark-only dependency, so the rest
+# of the build does not need it. Run by bench/run_mesh_race.sh.
+find_package(embree 3 CONFIG QUIET)
+if(embree_FOUND)
+  add_executable(boxwood_mesh_race mesh_race.cpp race_meshes.cpp race_embree.cpp)
+  boxwood_target(boxwood_mesh_race)
+  target_link_libraries(boxwood_mesh_race PRIVATE boxwood_scenes embree CLI11::CLI11)
+else()
+  message(STATUS "Embree 3 not found: bench/boxwood_mesh_race is not built")
+endif()

@@ -55,7 +55,9 @@ struct HalfPlane {
 };
 
 // True when (u, v) is inside every half-plane, with a tolerance of a few
-// roundings so that polygons sharing an edge leave no crack between them.
-bool inside_bounds(std::span<const HalfPlane> bounds, double u, double v);
+// roundings so that polygons sharing an edge leave no crack between them;
+// eu, ev bound the error of (u, v) itself (a hit point's rounding).
+bool inside_bounds(std::span<const HalfPlane> bounds, double u, double v, double eu = 0,
+                   double ev = 0);
 
 }  // namespace boxwood

@@ -1,5 +1,6 @@
 #include "core/builder.h"
 
+#include "core/affine_long.h"
 #include "core/polygon.h"
 
 #include <cmath>
@@ -71,10 +72,10 @@ Part GraphBuilder::point_box(Vec3 centre, Vec3 half, Vec3 normal, uint32_t mater
   return p;
 }
 
-Part GraphBuilder::polygon(std::span<const Vec3> pts, uint32_t material) {
+Part GraphBuilder::polygon(std::span<const Vec3> pts, uint32_t material, double widen) {
   Affine def_to_node;
   double area;
-  Node n = polygon_node(pts, material, &def_to_node, &area);
+  Node n = polygon_node(pts, material, &def_to_node, &area, widen);
   Part p = terminal(std::move(n), area);
   p.def_to_node = def_to_node;
   return p;
@@ -106,10 +107,13 @@ Part GraphBuilder::cuboid(Vec3 size, uint32_t material) {
 Edge GraphBuilder::edge_to(const Part& child, const Affine& parent_node_to_def,
                            const Affine& place) const {
   if (!place.is_finite()) throw std::invalid_argument("a transform is not finite");
-  auto inv = place.inverse();
-  if (!inv) throw std::invalid_argument("a transform is singular (zero scale?)");
+  auto inv = inverse(AffineLong(place));
+  if (!inv || !place.inverse())
+    throw std::invalid_argument("a transform is singular (zero scale?)");
   Edge e;
-  e.to_child = compose(child.def_to_node, compose(*inv, parent_node_to_def));
+  // Rounded once: the steps may be far larger than the edge (core/affine_long.h).
+  AffineLong parent(parent_node_to_def), child_frame(child.def_to_node);
+  e.to_child = compose(child_frame, compose(*inv, parent)).narrow();
   e.child = child.node;
   e.child_half = child.half;
   e.child_summary = child.summary;
@@ -128,6 +132,13 @@ Part GraphBuilder::group(std::span<const Placed> children) {
     lo = vmin(lo, a);
     hi = vmax(hi, b);
   }
+  return group(children, lo, hi);
+}
+
+Part GraphBuilder::group(std::span<const Placed> children, Vec3 lo, Vec3 hi) {
+  if (children.empty()) throw std::invalid_argument("a group needs at least one child");
+  if (!is_finite(lo) || !is_finite(hi) || lo.x > hi.x || lo.y > hi.y || lo.z > hi.z)
+    throw std::invalid_argument("a group's box is empty or not finite");
   Vec3 centre = (lo + hi) / 2;
   Affine node_to_def = Affine::translate(centre);
   Node n;

@@ -49,7 +49,8 @@ class GraphBuilder {
   // A convex planar polygon through the points in order; the normal follows
   // the right-hand rule. Throws std::invalid_argument when it is degenerate,
   // not planar or not convex.
-  Part polygon(std::span<const Vec3> points, uint32_t material);
+  // `widen`: see polygon_node.
+  Part polygon(std::span<const Vec3> points, uint32_t material, double widen = 0);
   // A terminal point-box: a solid box of the given half-size at `centre`
   // whose surface has normal `normal`.
   Part point_box(Vec3 centre, Vec3 half, Vec3 normal, uint32_t material);
@@ -62,6 +63,10 @@ class GraphBuilder {
   // A group of placed parts. Throws std::invalid_argument for an empty group
   // or a singular or non-finite placement.
   Part group(std::span<const Placed> children);
+  // A group whose box is [lo, hi] in its definition frame instead of the hull
+  // of its children's boxes: a tighter box (around the points of the surfaces
+  // below, as mesh hierarchies make) that the caller vouches contains them.
+  Part group(std::span<const Placed> children, Vec3 lo, Vec3 hi);
 
   // The edge that puts `root` (placed by `place` in the world) under the world.
   Edge root_edge(const Part& root, const Affine& place = Affine::identity()) const;

@@ -9,7 +9,7 @@
 namespace boxwood {
 
 Node polygon_node(std::span<const Vec3> pts, uint32_t material, Affine* def_to_node,
-                  double* area_out) {
+                  double* area_out, double widen) {
   size_t n = pts.size();
   if (n < 3) throw std::invalid_argument("a polygon needs at least 3 points");
   for (Vec3 p : pts)
@@ -68,8 +68,10 @@ Node polygon_node(std::span<const Vec3> pts, uint32_t material, Affine* def_to_n
       if (s > 1e-9 * extent) throw std::invalid_argument("a polygon is not convex");
     }
     bool on_rect_side = eu == 0 || ev == 0;  // a convex polygon's side lies on its box
-    if (!on_rect_side) node.bounds.push_back(hp);
+    if (!on_rect_side) node.bounds.push_back({hp.a, hp.b, hp.c + widen});
   }
+  node.half.x += widen;
+  node.half.y += widen;
   // Node frame: origin at the rectangle's centre, axes u, v, z.
   Vec3 origin = centroid + u * cu + v * cv;
   Affine node_to_def = Affine::from_basis(u, v, z, origin);

@@ -31,7 +31,9 @@ struct Enumerator {
     }
     for (size_t i = 0; i < node->edges.size(); ++i) {
       const Edge& e = node->edges[i];
-      NodePtr child = nodes.get(e.child);
+      // An expansion's children live inside it: alias them to their owner.
+      NodePtr child = node->inline_children.empty() ? nodes.get(e.child)
+                                                    : NodePtr(node, &node->inline_children[i]);
       if (child->kind == NodeKind::Deferred) child = nodes.expand(e.child, *child);
       walk(child, compose(e.to_child, world_to_local), extend_path(path, i), depth + 1);
     }
@@ -78,8 +80,7 @@ Hit ReferenceTracer::nearest(const Ray& world, double tmin, double tmax, uint64_
   return best;
 }
 
-double ReferenceTracer::hit_t(uint64_t surface, const Ray& world, double tmin,
-                              double tmax) const {
+double ReferenceTracer::hit_t(uint64_t surface, const Ray& world, double tmin, double tmax) const {
   for (const TerminalInstance& inst : instances_) {
     double t;
     if (inst.surface == surface && instance_t(inst, world, tmin, tmax, &t)) return t;
@@ -110,16 +111,27 @@ struct V {
   Real x, y, z;
 };
 
-V lift(Vec3 a) { return {a.x, a.y, a.z}; }
-V operator+(V a, V b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
-V operator-(V a, V b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-V operator*(V a, Real s) { return {a.x * s, a.y * s, a.z * s}; }
-Real dot(V a, V b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-V cross(V a, V b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
+V lift(Vec3 a) {
+  return {a.x, a.y, a.z};
+}
+V operator+(V a, V b) {
+  return {a.x + b.x, a.y + b.y, a.z + b.z};
+}
+V operator-(V a, V b) {
+  return {a.x - b.x, a.y - b.y, a.z - b.z};
+}
+V operator*(V a, Real s) {
+  return {a.x * s, a.y * s, a.z * s};
+}
+Real dot(V a, V b) {
+  return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+V cross(V a, V b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
 Vec3 unit(V a) {
   Real l = std::sqrt(dot(a, a));
-  return {static_cast<double>(a.x / l), static_cast<double>(a.y / l),
-          static_cast<double>(a.z / l)};
+  return {static_cast<double>(a.x / l), static_cast<double>(a.y / l), static_cast<double>(a.z / l)};
 }
 
 double flat_hit(V c, V au, V av, V o, V d, double tmin, double tmax, Vec3* normal) {
@@ -137,8 +149,7 @@ double flat_hit(V c, V au, V av, V o, V d, double tmin, double tmax, Vec3* norma
   return static_cast<double>(t);
 }
 
-double solid_hit(const std::array<V, 3>& a, V c, V o, V d, double tmin, double tmax,
-                 Vec3* normal) {
+double solid_hit(const std::array<V, 3>& a, V c, V o, V d, double tmin, double tmax, Vec3* normal) {
   Real det = dot(a[0], cross(a[1], a[2]));
   if (det == 0) return kInfinity;
   constexpr Real inf = std::numeric_limits<Real>::infinity();

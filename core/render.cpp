@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <mutex>
+#include <numeric>
 #include <stdexcept>
 
 #include "core/camera.h"
@@ -37,6 +38,14 @@ void pixel_samples(int64_t px, int64_t py, int spp, double* xy) {
 
 namespace {
 
+// A step coprime with n near n/φ: i → i·step mod n visits every pixel once,
+// consecutive i landing far apart.
+int64_t scatter_step(int64_t n) {
+  auto step = std::max<int64_t>(1, static_cast<int64_t>(static_cast<double>(n) * 0.6180339887));
+  while (std::gcd(step, n) != 1) ++step;
+  return step;
+}
+
 void check(const RenderSettings& s) {
   if (s.width < 1 || s.height < 1) throw std::invalid_argument("image size must be at least 1x1");
   if (s.spp < 1) throw std::invalid_argument("spp must be at least 1");
@@ -61,7 +70,9 @@ RenderResult render(const Scene& scene, const View& view, const RenderSettings& 
 
   int tiles_x = (s.width + kTileSize - 1) / kTileSize;
   int tiles_y = (s.height + kTileSize - 1) / kTileSize;
-  int tiles = tiles_x * tiles_y;
+  const int64_t pixels = int64_t{s.width} * s.height, per_unit = kTileSize * kTileSize;
+  const int64_t step = scatter_step(pixels);
+  int tiles = s.scattered ? static_cast<int>((pixels + per_unit - 1) / per_unit) : tiles_x * tiles_y;
   std::vector<TraceCounters> per_tile(static_cast<size_t>(tiles));
   RenderResult result;
   result.image = Image(s.width, s.height);
@@ -78,20 +89,28 @@ RenderResult render(const Scene& scene, const View& view, const RenderSettings& 
     TraceCounters& counters = per_tile[static_cast<size_t>(tile)];
     Shader shader(scene, plan, counters);
     std::vector<double> xy(static_cast<size_t>(s.spp) * 2);
-    int x0 = (tile % tiles_x) * kTileSize, y0 = (tile / tiles_x) * kTileSize;
-    int x1 = std::min(x0 + kTileSize, s.width), y1 = std::min(y0 + kTileSize, s.height);
-    for (int y = y0; y < y1; ++y) {
-      for (int x = x0; x < x1; ++x) {
-        double fx = s.offset_x + x, fy = s.offset_y + y;  // exact in double up to 2^53
-        pixel_samples(static_cast<int64_t>(fx), static_cast<int64_t>(fy), s.spp, xy.data());
-        Color sum{0, 0, 0};
-        for (int k = 0; k < s.spp; ++k) {
-          Ray r = cam.ray(fx + xy[2 * k], fy + xy[2 * k + 1]);
-          Footprint fp{0, cam.pixel_spread(), s.lod_px, s.tol_px};
-          sum += shader.radiance(r, fp);
-        }
-        result.image.set(x, y, sum / s.spp);
+    auto shade_pixel = [&](int x, int y) {
+      double fx = s.offset_x + x, fy = s.offset_y + y;  // exact in double up to 2^53
+      pixel_samples(static_cast<int64_t>(fx), static_cast<int64_t>(fy), s.spp, xy.data());
+      Color sum{0, 0, 0};
+      for (int k = 0; k < s.spp; ++k) {
+        Ray r = cam.ray(fx + xy[2 * k], fy + xy[2 * k + 1]);
+        Footprint fp{0, cam.pixel_spread(), s.lod_px, s.tol_px};
+        sum += shader.radiance(r, fp);
       }
+      result.image.set(x, y, sum / s.spp);
+    };
+    if (s.scattered) {
+      int64_t i1 = std::min(pixels, (tile + 1) * per_unit);
+      for (int64_t i = tile * per_unit; i < i1; ++i) {
+        int64_t p = i * step % pixels;  // < 2^30 · 2^30: no overflow
+        shade_pixel(static_cast<int>(p % s.width), static_cast<int>(p / s.width));
+      }
+    } else {
+      int x0 = (tile % tiles_x) * kTileSize, y0 = (tile / tiles_x) * kTileSize;
+      int x1 = std::min(x0 + kTileSize, s.width), y1 = std::min(y0 + kTileSize, s.height);
+      for (int y = y0; y < y1; ++y)
+        for (int x = x0; x < x1; ++x) shade_pixel(x, y);
     }
     int n = ++done;
     if (s.progress) {

@@ -21,6 +21,10 @@ struct RenderSettings {
   double tol_px = 0.5;        // expanded surfaces stop subdividing under this many pixels
   int threads = 0;            // 0: all cores
   int shard = 0, shards = 1;  // render only tiles with index % shards == shard
+  // Work units of scattered pixels instead of 32x32 tiles: neighbours are far
+  // apart in time, which defeats the working set's coherence (a benchmark of
+  // it). The image is the same.
+  bool scattered = false;
   // Called now and then from worker threads with (tiles done, tiles total).
   std::function<void(int, int)> progress;
   // Polled between tiles; returning true abandons the render (it then throws).

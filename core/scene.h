@@ -32,6 +32,7 @@ struct NodeCounts {
   uint64_t edges = 0;
   uint64_t bytes = 0;               // memory of the distinct nodes
   int depth = 0;                    // longest root→leaf path, in edges
+  uint64_t merged = 0;  // nodes automatic sharing stored once instead of again (mesh import)
 };
 
 struct Scene {

@@ -17,16 +17,12 @@ bool refract(Vec3 d, Vec3 n, double eta, Vec3* out) {
   return true;
 }
 
-namespace {
-
-// How far a spawned ray's origin is moved off the surface: a bound on the
-// rounding error of the world hit point o + t·d. The origin surface itself is
-// excluded by identity, so this only keeps neighbours sharing an edge away.
+// A bound on the rounding error of the world hit point o + t·d. The origin
+// surface itself is excluded by identity, so this only keeps neighbours
+// sharing an edge away.
 double spawn_offset(Vec3 o, Vec3 p) {
   return (max_component(abs(o)) + max_component(abs(p))) * gamma(16);
 }
-
-}  // namespace
 
 Color Shader::direct(const Material& m, Vec3 p, Vec3 n, Vec3 ng, Vec3 view, uint64_t surface,
                      const Footprint& fp, double offset) {

@@ -31,4 +31,8 @@ class Shader {
 Vec3 reflect(Vec3 d, Vec3 n);
 bool refract(Vec3 d, Vec3 n, double eta, Vec3* out);
 
+// How far a ray spawned at the world hit point p of a ray from o moves off the
+// surface: a bound on the rounding error of p (tested in test_mesh_watertight).
+double spawn_offset(Vec3 o, Vec3 p);
+
 }  // namespace boxwood

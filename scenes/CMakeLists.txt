@@ -6,3 +6,14 @@ add_library(boxwood_scenes src/scene_json.cpp src/city.cpp src/builtin.cpp src/b
   ${CMAKE_CURRENT_BINARY_DIR}/teapot_data.cpp)
 boxwood_target(boxwood_scenes)
 target_link_libraries(boxwood_scenes PUBLIC boxwood_core nlohmann_json::nlohmann_json)
+
+# Mesh import (issue 7): OBJ through tinyobjloader (its double-precision
+# build), glTF through tinygltf, whose header needs stb_image from libstb-dev.
+find_package(tinyobjloader CONFIG REQUIRED)
+find_package(TinyGLTF CONFIG REQUIRED)
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+target_sources(boxwood_scenes PRIVATE src/mesh.cpp src/mesh_obj.cpp src/mesh_gltf.cpp
+  src/mesh_faces.cpp src/mesh_build.cpp src/mesh_definition.cpp src/principal_axes.cpp
+  src/auto_hierarchy.cpp src/auto_share.cpp)
+target_link_libraries(boxwood_scenes PRIVATE tinyobjloader::tinyobjloader_double TinyGLTF::TinyGLTF
+  PkgConfig::STB)

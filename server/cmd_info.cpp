@@ -44,6 +44,7 @@ int run_info(const InfoArgs& a) {
   std::printf("terminals instanced %llu%s\n", (unsigned long long)c.terminal_instanced,
               c.terminal_instanced == ~0ull ? " (saturated)" : "");
   std::printf("edges               %llu\n", (unsigned long long)c.edges);
+  std::printf("nodes merged        %llu\n", (unsigned long long)c.merged);
   std::printf("depth               %d\n", c.depth);
   std::printf("bytes               %llu\n", (unsigned long long)c.bytes);
   std::printf("bounds              (%g, %g, %g) .. (%g, %g, %g)\n", lo.x, lo.y, lo.z, hi.x, hi.y,

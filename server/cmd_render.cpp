@@ -1,5 +1,6 @@
 #include <unistd.h>
 
+#include <charconv>
 #include <cstdio>
 #include <fstream>
 #include <memory>
@@ -9,6 +10,7 @@
 #include "server/cli_parse.h"
 #include "server/commands.h"
 #include "server/image_io.h"
+#include "server/render_request.h"
 #include "server/source.h"
 #include "server/stats_json.h"
 
@@ -17,8 +19,10 @@ namespace boxwood {
 namespace {
 
 struct RenderArgs {
-  std::string source, output, view, eye, look, up, size = "640x480", stats, tiles;
+  std::string source, output, view, eye, look, up, size = "640x480", stats, tiles, window;
   double fov = 0, lod = 0, tol = 0.5, cache_mb = 0;
+  bool fov_given = false;  // --fov 0 is a bad value, not "no --fov"
+  std::string order = "tiles";
   int spp = 1, threads = 0;
 };
 
@@ -32,29 +36,36 @@ void check_writable(const std::string& path) {
 }
 
 View pick_view(const Scene& scene, const RenderArgs& a) {
-  bool custom = !a.eye.empty() || !a.look.empty() || !a.up.empty() || a.fov != 0;
-  if (custom && !a.view.empty()) throw std::invalid_argument("--view and --eye/--look/--fov exclude each other");
-  View v = scene.views.front();
-  if (!a.view.empty()) {
-    bool found = false;
-    std::string names;
-    for (const View& sv : scene.views) {
-      names += (names.empty() ? "" : ", ") + sv.name;
-      if (sv.name == a.view) {
-        v = sv;
-        found = true;
-      }
-    }
-    if (!found) throw std::invalid_argument("--view: no view '" + a.view + "' (have: " + names + ")");
+  ViewChoice c;
+  if (!a.eye.empty()) c.eye = parse_vec3("--eye", a.eye);
+  if (!a.look.empty()) c.look = parse_vec3("--look", a.look);
+  if (!a.up.empty()) c.up = parse_vec3("--up", a.up);
+  if (a.fov_given) c.fov = a.fov;
+  if (c.custom() && !a.view.empty())
+    throw std::invalid_argument("--view and --eye/--look/--fov exclude each other");
+  c.name = a.view;
+  try {
+    return resolve_view(scene, c);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("--view: ") + e.what());
   }
-  if (custom) {
-    v.name = "custom";
-    if (!a.eye.empty()) v.eye = parse_vec3("--eye", a.eye);
-    if (!a.look.empty()) v.look = parse_vec3("--look", a.look);
-    if (!a.up.empty()) v.up = parse_vec3("--up", a.up);
-    if (a.fov != 0) v.fov = a.fov;
+}
+
+// "FULLW,FULLH,X0,Y0": the image is a window of a larger virtual one.
+ImageWindow parse_window(const std::string& v) {
+  std::vector<int64_t> n;
+  size_t i = 0;
+  for (int k = 0; k < 4; ++k) {
+    size_t j = k < 3 ? v.find(',', i) : v.size();
+    std::string part = j == std::string::npos ? "" : v.substr(i, j - i);
+    int64_t x = 0;
+    auto [p, ec] = std::from_chars(part.data(), part.data() + part.size(), x);
+    if (part.empty() || ec != std::errc() || p != part.data() + part.size() || x < 0)
+      throw std::invalid_argument("--window: '" + v + "' is not FULLW,FULLH,X0,Y0 (integers >= 0)");
+    n.push_back(x);
+    i = j + 1;
   }
-  return v;
+  return {n[0], n[1], n[2], n[3]};
 }
 
 void progress_bar(int done, int total) {
@@ -69,7 +80,7 @@ void progress_bar(int done, int total) {
 int run_render(const RenderArgs& a) {
   Size2 size = parse_size("--size", a.size);
   if (a.spp < 1 || a.spp > 65536) throw std::invalid_argument("--spp must be from 1 to 65536");
-  if (a.fov != 0 && !(a.fov > 0 && a.fov < 180))
+  if (a.fov_given && !(a.fov > 0 && a.fov < 180))
     throw std::invalid_argument("--fov must be in (0, 180) degrees");
   if (a.lod < 0) throw std::invalid_argument("--lod must be >= 0");
   if (a.tol <= 0) throw std::invalid_argument("--tol must be > 0");
@@ -81,14 +92,23 @@ int run_render(const RenderArgs& a) {
   Scene scene = open_source(a.source, SourceOptions{a.cache_mb});
   View view = pick_view(scene, a);
 
+  ImageRequest request;
+  request.width = size.w;
+  request.height = size.h;
+  if (!a.window.empty()) request.window = parse_window(a.window);
+  request.spp = a.spp;
+  request.lod_px = a.lod;
+  request.tol_px = a.tol;
+  request.threads = a.threads;
   RenderSettings s;
-  s.width = size.w;
-  s.height = size.h;
-  s.spp = a.spp;
-  s.lod_px = a.lod;
-  s.threads = a.threads;
+  try {
+    s = render_settings(request);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("--window: ") + e.what());
+  }
   s.shard = shard.index;
   s.shards = shard.count;
+  s.scattered = a.order == "scattered";
   if (::isatty(STDERR_FILENO)) s.progress = progress_bar;
   RenderResult r = render(scene, view, s);
   write_image(r.image, a.output);
@@ -111,7 +131,8 @@ Command add_render_command(CLI::App& app) {
   c->add_option("--eye", a->eye, "Camera position X,Y,Z");
   c->add_option("--look", a->look, "Point looked at X,Y,Z");
   c->add_option("--up", a->up, "Up direction X,Y,Z");
-  c->add_option("--fov", a->fov, "Full horizontal field of view, degrees (0, 180)");
+  CLI::Option* fov =
+      c->add_option("--fov", a->fov, "Full horizontal field of view, degrees (0, 180)");
   c->add_option("--size", a->size, "Image size WxH")->capture_default_str();
   c->add_option("--spp", a->spp, "Samples per pixel")->capture_default_str();
   c->add_option("--lod", a->lod, "Resolution clipping: stop at nodes under this many pixels")
@@ -122,7 +143,16 @@ Command add_render_command(CLI::App& app) {
   c->add_option("--threads", a->threads, "Worker threads (0: all cores)");
   c->add_option("--stats", a->stats, "Write the render's stats JSON here");
   c->add_option("--tiles", a->tiles, "Render only shard I of N (tile index % N == I)");
-  return [a] { return run_render(*a); };
+  c->add_option("--order", a->order, "Pixel order: tiles, or scattered (defeats coherence)")
+      ->check(CLI::IsMember({"tiles", "scattered"}))
+      ->capture_default_str();
+  c->add_option("--window", a->window,
+                "FULLW,FULLH,X0,Y0: render the --size window at (X0, Y0) of a FULLWxFULLH image "
+                "(tile z/x/y of `serve` is --size 256x256 --window N,N,256x,256y, N = 256*2^z)");
+  return [a, fov] {
+    a->fov_given = fov->count() > 0;
+    return run_render(*a);
+  };
 }
 
 }  // namespace boxwood

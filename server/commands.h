@@ -9,5 +9,8 @@ using Command = std::function<int()>;
 
 Command add_render_command(CLI::App& app);
 Command add_info_command(CLI::App& app);
+Command add_build_command(CLI::App& app);
+Command add_bench_command(CLI::App& app);
+Command add_serve_command(CLI::App& app);
 
 }  // namespace boxwood

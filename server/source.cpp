@@ -5,26 +5,31 @@
 
 #include "scenes/src/builtin.h"
 #include "scenes/src/scene_json.h"
+#include "store/node_store.h"
+#include "store/working_set.h"
 
 namespace boxwood {
 
-namespace {
-
-bool is_sqlite(const std::string& path) {
+bool is_sqlite_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   char head[16] = {};
   in.read(head, 16);
   return in.gcount() == 16 && std::string(head, 16) == std::string("SQLite format 3\0", 16);
 }
 
-}  // namespace
-
-Scene open_source(const std::string& source, const SourceOptions&) {
+Scene open_source(const std::string& source, const SourceOptions& options) {
+  if (!(options.cache_mb >= 0)) throw std::invalid_argument("the cache budget must be >= 0 MB");
+  auto budget = static_cast<uint64_t>(options.cache_mb * 1048576.0);
   const std::string builtin = "builtin:";
-  if (source.rfind(builtin, 0) == 0) return load_builtin(source.substr(builtin.size()));
-  if (is_sqlite(source))
-    throw std::runtime_error(source + ": node stores are not supported by this build yet");
-  return load_scene_file(source);
+  // A store by content, or by name (so that a damaged one says it is damaged
+  // rather than failing as a scene file).
+  bool named_store = source.size() > 3 && source.compare(source.size() - 3, 3, ".db") == 0;
+  if (is_sqlite_file(source) || named_store) return open_store(source, budget);
+  Scene s = source.rfind(builtin, 0) == 0 ? load_builtin(source.substr(builtin.size()))
+                                          : load_scene_file(source);
+  // The graph is in memory; the working set keeps its expansions.
+  s.nodes = std::make_shared<WorkingSet>(s.nodes, WorkingSetOptions{budget, 16});
+  return s;
 }
 
 }  // namespace boxwood

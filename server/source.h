@@ -11,6 +11,10 @@ struct SourceOptions {
 };
 
 // Throws std::runtime_error (SceneError, StoreError) with a one-line reason.
+// A store is told by its content (the SQLite magic) or a .db name.
 Scene open_source(const std::string& source, const SourceOptions& options);
+
+// True when `path` is a file starting with SQLite's magic.
+bool is_sqlite_file(const std::string& path);
 
 }  // namespace boxwood

@@ -10,7 +10,8 @@ json counts_json(const NodeCounts& c) {
           {"terminal_instanced", c.terminal_instanced},
           {"edges", c.edges},
           {"depth", c.depth},
-          {"bytes", c.bytes}};
+          {"bytes", c.bytes},
+          {"merged", c.merged}};
 }
 
 json cache_json(const CacheCounters& c) {

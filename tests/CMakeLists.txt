@@ -4,7 +4,7 @@ include(GoogleTest)
 file(GLOB TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 add_executable(boxwood_tests ${TEST_SOURCES})
 boxwood_target(boxwood_tests)
-target_link_libraries(boxwood_tests PRIVATE boxwood_frontend GTest::gtest_main GTest::gmock)
+target_link_libraries(boxwood_tests PRIVATE boxwood_frontend boxwood_service GTest::gtest_main GTest::gmock)
 target_compile_definitions(boxwood_tests PRIVATE
   BOXWOOD_BIN="$<TARGET_FILE:boxwood>"
   BOXWOOD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -15,10 +15,10 @@
 namespace boxwood {
 
 struct HierarchyOptions {
-  int branching = 8;      // children of an interior node, 2..64
-  int leaf = 4;           // at most this many items go directly under one node, 1..64
-  bool oriented = true;   // principal-axis boxes; false: axis-aligned in the mesh's frame
-  int bins = 16;          // candidate split planes per axis
+  int branching = 8;     // children of an interior node, 2..64
+  int leaf = 4;          // at most this many items go directly under one node, 1..64
+  bool oriented = true;  // principal-axis boxes; false: axis-aligned in the mesh's frame
+  int bins = 16;         // candidate split planes per axis
 };
 
 // Checks the ranges above; throws std::invalid_argument.
@@ -39,14 +39,23 @@ class HierarchyItems {
 // The corners of a placed part's box, in its parent's frame.
 void box_corners(const Placed& p, std::vector<Vec3>* out);
 
+// How far apart two frames built from coordinates of this magnitude may place
+// one point, by rounding: polygons are widened by it (GraphBuilder::polygon's
+// `widen`) and boxes padded by twice it, so neither cracks nor clipped
+// corners appear where neighbours meet in different frames.
+double rounding_reach(double magnitude);
+
 // Builds the hierarchy over all items (at least one) and returns its root,
-// placed in the items' frame.
+// placed in the items' frame. Each box is the hull of its items' points in
+// the box's own axes, padded by 2·rounding_reach of the largest coordinate.
 Placed build_hierarchy(GraphBuilder& builder, HierarchyItems& items, const HierarchyOptions& o);
 
 // The cost model evaluated on a built graph: expected box tests per ray for
-// rays that pierce the root's box (uniformly distributed lines), counting the
-// root's own test. Shared nodes are walked once; an edge's scale is applied
-// to the areas below it.
-double expected_box_tests(NodeSource& nodes, const Edge& root);
+// uniformly distributed lines through a convex region of surface area
+// `region_area` (in the root box's frame) that holds the root's box — by
+// default the root's box itself — counting the root's own test. Shared nodes
+// are walked once; an edge's scale is applied to the areas below it. Two
+// hierarchies compare only over the same region (an oriented root is smaller).
+double expected_box_tests(NodeSource& nodes, const Edge& root, double region_area = 0);
 
 }  // namespace boxwood

@@ -111,17 +111,18 @@ std::vector<std::string> builtin_names() {
   return {"city", "teapot"};
 }
 
-Scene load_builtin(const std::string& spec) {
+Scene load_builtin(const std::string& spec, GraphSink* sink) {
   size_t q = spec.find('?');
   std::string name = spec.substr(0, q);
   auto opts = q == std::string::npos ? std::map<std::string, std::string>{}
                                      : parse_options(name, spec.substr(q + 1));
   if (name == "city") {
-    Scene s = load_scene_text(city_scene(opts).dump(), "builtin:" + spec, ".");
+    Scene s = load_scene_text(city_scene(opts).dump(), "builtin:" + spec, ".", sink);
     s.name = "city";
     return s;
   }
-  if (name == "teapot") return load_scene_text(teapot_scene(opts).dump(), "builtin:teapot", ".");
+  if (name == "teapot")
+    return load_scene_text(teapot_scene(opts).dump(), "builtin:teapot", ".", sink);
   std::string known;
   for (const auto& n : builtin_names()) known += (known.empty() ? "" : ", ") + n;
   throw SceneError("builtin:" + name + ": no such built-in scene (have: " + known + ")");

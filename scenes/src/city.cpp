@@ -339,7 +339,12 @@ class CityBuilder {
 
   // 4^level districts: a quadrant of four quadrants, district (0, 0) at the origin.
   Part quadrant(int level, int index) {
-    if (level == 0) return district(o_.unique ? index : index % 4);
+    if (level == 0) {
+      // A district is a whole piece: a streaming build writes it out now.
+      Part d = district(o_.unique ? index : index % 4);
+      b_.checkpoint(d);
+      return d;
+    }
     std::string key = "quad" + std::to_string(level);
     auto make = [&] {
       double s = kDistrictSize * std::pow(2.0, level - 1);

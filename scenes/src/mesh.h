@@ -37,8 +37,8 @@ struct Mesh {
 
 struct MeshNode {
   std::string name;
-  Affine local;                 // this node's frame → its parent's
-  uint32_t mesh = kNoIndex;     // the mesh drawn in this node's frame, if any
+  Affine local;              // this node's frame → its parent's
+  uint32_t mesh = kNoIndex;  // the mesh drawn in this node's frame, if any
   std::vector<uint32_t> children;
 };
 

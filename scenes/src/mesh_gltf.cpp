@@ -32,8 +32,7 @@ class GltfReader {
   std::string path_;
 };
 
-const unsigned char* GltfReader::element(const tinygltf::Accessor& a, size_t i,
-                                         size_t size) const {
+const unsigned char* GltfReader::element(const tinygltf::Accessor& a, size_t i, size_t size) const {
   if (a.sparse.isSparse) fail("sparse accessors are not supported");
   if (a.bufferView < 0 || static_cast<size_t>(a.bufferView) >= model_.bufferViews.size())
     fail("an accessor has no buffer view");
@@ -80,15 +79,20 @@ std::vector<uint32_t> GltfReader::indices(int index, size_t vertices) const {
   for (size_t i = 0; i < a.count; ++i) {
     uint32_t v = 0;
     switch (a.componentType) {
-      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: v = *element(a, i, 1); break;
+      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+        v = *element(a, i, 1);
+        break;
       case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
         uint16_t s;
         std::memcpy(&s, element(a, i, 2), 2);
         v = s;
         break;
       }
-      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: std::memcpy(&v, element(a, i, 4), 4); break;
-      default: fail("primitive indices must be unsigned byte, short or int");
+      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
+        std::memcpy(&v, element(a, i, 4), 4);
+        break;
+      default:
+        fail("primitive indices must be unsigned byte, short or int");
     }
     if (v >= vertices)
       fail("index " + std::to_string(v) + " is out of range (" + std::to_string(vertices) +
@@ -98,8 +102,7 @@ std::vector<uint32_t> GltfReader::indices(int index, size_t vertices) const {
   return out;
 }
 
-void GltfReader::add_primitive(const tinygltf::Primitive& p, Mesh* mesh,
-                               const std::string& where) {
+void GltfReader::add_primitive(const tinygltf::Primitive& p, Mesh* mesh, const std::string& where) {
   int mode = p.mode < 0 ? TINYGLTF_MODE_TRIANGLES : p.mode;
   if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP &&
       mode != TINYGLTF_MODE_TRIANGLE_FAN)
@@ -131,7 +134,8 @@ void GltfReader::add_primitive(const tinygltf::Primitive& p, Mesh* mesh,
     for (size_t i = 0; i + 2 < idx.size(); i += 3) triangle(idx[i], idx[i + 1], idx[i + 2]);
   } else if (mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
     for (size_t i = 0; i + 2 < idx.size(); ++i)
-      i % 2 == 0 ? triangle(idx[i], idx[i + 1], idx[i + 2]) : triangle(idx[i + 1], idx[i], idx[i + 2]);
+      i % 2 == 0 ? triangle(idx[i], idx[i + 1], idx[i + 2])
+                 : triangle(idx[i + 1], idx[i], idx[i + 2]);
   } else {
     for (size_t i = 1; i + 1 < idx.size(); ++i) triangle(idx[0], idx[i], idx[i + 1]);
   }

@@ -18,6 +18,14 @@ std::string folder_of(const std::string& path) {
   return slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
 }
 
+// A token for a message, cut short ('…' + at most 20 characters + '…').
+std::string quoted(std::string_view s) {
+  std::string out(1, '\'');
+  out.append(s.substr(0, 20));
+  out.push_back('\'');
+  return out;
+}
+
 std::vector<std::string_view> tokens(std::string_view line) {
   std::vector<std::string_view> out;
   size_t i = 0;
@@ -45,13 +53,19 @@ class ObjChecker {
     std::string_view key = t[0];
     for (char c : key)
       if (!std::isalpha(static_cast<unsigned char>(c)) && c != '_')
-        fail("'" + std::string(key.substr(0, 20)) + "' is not an OBJ statement");
-    if (key == "v") vertex(t, 3, &positions_);
-    else if (key == "vn") vertex(t, 3, &normals_);
-    else if (key == "vt") vertex(t, 1, &texcoords_);
-    else if (key == "f") face(t);
-    else if (key == "mtllib") libraries(text);
-    else if (key == "usemtl" && t.size() >= 2) used_.insert({std::string(t[1]), line_});
+        fail(quoted(key) + " is not an OBJ statement");
+    if (key == "v")
+      vertex(t, 3, &positions_);
+    else if (key == "vn")
+      vertex(t, 3, &normals_);
+    else if (key == "vt")
+      vertex(t, 1, &texcoords_);
+    else if (key == "f")
+      face(t);
+    else if (key == "mtllib")
+      libraries(text);
+    else if (key == "usemtl" && t.size() >= 2)
+      used_.insert({std::string(t[1]), line_});
   }
 
   size_t faces() const { return faces_; }
@@ -64,13 +78,12 @@ class ObjChecker {
   }
 
   void vertex(const std::vector<std::string_view>& t, size_t need, size_t* count) {
-    if (t.size() < need + 1)
-      fail("'" + std::string(t[0]) + "' needs " + std::to_string(need) + " numbers");
+    if (t.size() < need + 1) fail(quoted(t[0]) + " needs " + std::to_string(need) + " numbers");
     for (size_t i = 1; i < t.size() && i <= 3; ++i) {
       double v = 0;
       auto [p, ec] = std::from_chars(t[i].data(), t[i].data() + t[i].size(), v);
       if (ec != std::errc() || p != t[i].data() + t[i].size())
-        fail("'" + std::string(t[i].substr(0, 20)) + "' is not a number");
+        fail(quoted(t[i]) + " is not a number");
       if (!std::isfinite(v)) fail("a coordinate is NaN or infinite");
     }
     ++*count;
@@ -84,8 +97,7 @@ class ObjChecker {
     }
     long v = 0;
     auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-    if (ec != std::errc() || p != s.data() + s.size())
-      fail("'" + std::string(s.substr(0, 20)) + "' is not an index");
+    if (ec != std::errc() || p != s.data() + s.size()) fail(quoted(s) + " is not an index");
     long resolved = v > 0 ? v : static_cast<long>(count) + v + 1;
     if (v == 0 || resolved < 1 || resolved > static_cast<long>(count))
       fail(std::string(what) + " index " + std::to_string(v) + " is out of range (" +
@@ -178,7 +190,8 @@ MeshFile read_obj(const std::string& path) {
   const auto& v = attrib.vertices;
   for (size_t i = 0; i + 2 < v.size(); i += 3) mesh.positions.push_back({v[i], v[i + 1], v[i + 2]});
   const auto& vn = attrib.normals;
-  for (size_t i = 0; i + 2 < vn.size(); i += 3) mesh.normals.push_back({vn[i], vn[i + 1], vn[i + 2]});
+  for (size_t i = 0; i + 2 < vn.size(); i += 3)
+    mesh.normals.push_back({vn[i], vn[i + 1], vn[i + 2]});
   for (const tinyobj::shape_t& s : shapes) {
     size_t k = 0;
     for (size_t f = 0; f < s.mesh.num_face_vertices.size(); ++f) {
@@ -187,8 +200,8 @@ MeshFile read_obj(const std::string& path) {
       for (uint32_t c = 0; c < n; ++c, ++k) {
         const tinyobj::index_t& idx = s.mesh.indices[k];
         mesh.corners.push_back(static_cast<uint32_t>(idx.vertex_index));
-        mesh.corner_normals.push_back(idx.normal_index < 0 ? kNoIndex
-                                                           : static_cast<uint32_t>(idx.normal_index));
+        mesh.corner_normals.push_back(
+            idx.normal_index < 0 ? kNoIndex : static_cast<uint32_t>(idx.normal_index));
       }
       int mat = f < s.mesh.material_ids.size() ? s.mesh.material_ids[f] : -1;
       mesh.face_materials.push_back(mat < 0 ? kNoIndex : static_cast<uint32_t>(mat));

@@ -17,7 +17,9 @@ void Moments::add(Vec3 p) {
   zx_ += d.z * d.x;
 }
 
-Vec3 Moments::mean() const { return n_ ? ref_ + sum_ / static_cast<double>(n_) : Vec3{}; }
+Vec3 Moments::mean() const {
+  return n_ ? ref_ + sum_ / static_cast<double>(n_) : Vec3{};
+}
 
 Axes Moments::axes() const {
   if (n_ == 0) return symmetric_eigen({});

@@ -200,7 +200,12 @@ Affine SceneReader::transform(const json& ref, const std::string& where) {
 
 Part SceneReader::reference(const json& ref, const std::string& where) {
   object(ref, where);
-  if (ref.contains("type")) return build(ref, where);  // an inline definition
+  if (ref.contains("type")) {
+    // An inline definition: its "transform" belongs to the reference (the caller reads it).
+    json def = ref;
+    def.erase("transform");
+    return build(def, where);
+  }
   only_keys(ref, where, {"ref", "transform"});
   if (!ref.contains("ref")) fail(where, "a reference needs \"ref\" (or an inline \"type\")");
   std::string name = string(ref["ref"], where + ".ref");
@@ -484,6 +489,16 @@ Scene load_scene_text(const std::string& text, const std::string& origin,
     if (auto p = msg.find("syntax error"); p != std::string::npos) msg = msg.substr(p);
     throw SceneError(origin + ":" + line_col(text, e.byte == 0 ? 0 : e.byte - 1) +
                      ": malformed JSON: " + msg);
+  } catch (const json::out_of_range& e) {
+    // A number too large for a double (1e999). nlohmann names the literal but
+    // not where it is: find its first occurrence for the line and column.
+    std::string msg = e.what();
+    size_t q0 = msg.find('\''), q1 = msg.rfind('\'');
+    size_t at = q0 < q1 ? text.find(msg.substr(q0 + 1, q1 - q0 - 1)) : std::string::npos;
+    std::string where = at == std::string::npos ? origin : origin + ":" + line_col(text, at);
+    std::string literal = q0 < q1 ? " " + msg.substr(q0, q1 - q0 + 1) : "";
+    throw SceneError(where + ": number" + literal +
+                     " overflows a double: NaN or infinite numbers are not allowed");
   }
   return SceneReader(doc, origin, base_dir, sink).read();
 }

@@ -16,10 +16,11 @@ struct SceneError : std::runtime_error {
 };
 
 // Parses and builds a scene. `origin` names it in messages; relative file
-// references resolve against `base_dir`.
+// references resolve against `base_dir`. With a `sink` (a store being built)
+// the nodes stream to it as they are built, and the scene's graph is empty.
 Scene load_scene_text(const std::string& text, const std::string& origin,
-                      const std::string& base_dir);
-Scene load_scene_file(const std::string& path);
+                      const std::string& base_dir, GraphSink* sink = nullptr);
+Scene load_scene_file(const std::string& path, GraphSink* sink = nullptr);
 
 // What a generator definition (city, tree, ...) sees of the scene being built.
 struct GeneratorContext {

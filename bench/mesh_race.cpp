@@ -1,0 +1,245 @@
+// The race against Embree (issue 7): the same triangles, the same camera and
+// resolution, primary rays only, on 1 and 2 threads, side by side in one run.
+// A large single mesh (a generated asteroid), and an instanced scene (the
+// city): Boxwood's own graph of it, Boxwood's import of its unfolded
+// triangles, and Embree's flat and two-level instanced versions of them.
+#include <sys/resource.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
+
+#include "bench/race_embree.h"
+#include "core/graph_stats.h"
+#include "core/trace.h"
+#include "scenes/src/auto_hierarchy.h"
+#include "scenes/src/builtin.h"
+#include "scenes/src/mesh_build.h"
+
+namespace boxwood::race {
+namespace {
+
+double since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+struct Contender {
+  std::string engine;
+  double build_s = 0;
+  double bytes = 0;
+  uint64_t triangles = 0;  // what the engine was given, instanced
+  const Scene* boxwood = nullptr;
+  const EmbreeScene* embree = nullptr;
+};
+
+// Boxwood's nearest hit for each pixel's centre ray, by 32×32 tiles.
+double render_boxwood(const Scene& s, const Camera& cam, int w, int h, int threads,
+                      std::vector<float>* t, TraceCounters* total) {
+  t->assign(static_cast<size_t>(w) * h, std::numeric_limits<float>::infinity());
+  const int tiles_x = (w + 31) / 32, tiles = tiles_x * ((h + 31) / 32);
+  std::vector<TraceCounters> counters(static_cast<size_t>(tiles));
+  auto t0 = std::chrono::steady_clock::now();
+  tbb::task_arena arena(threads);
+  arena.execute([&] {
+    tbb::parallel_for(0, tiles, [&](int tile) {
+      Tracer tracer(s, counters[static_cast<size_t>(tile)]);
+      int x0 = (tile % tiles_x) * 32, y0 = (tile / tiles_x) * 32;
+      for (int y = y0; y < std::min(y0 + 32, h); ++y)
+        for (int x = x0; x < std::min(x0 + 32, w); ++x) {
+          Hit hit = tracer.nearest(RayType::Primary, cam.ray(x + 0.5, y + 0.5), 0, kInfinity, {});
+          if (hit.found()) (*t)[static_cast<size_t>(y) * w + x] = static_cast<float>(hit.t);
+        }
+    });
+  });
+  double secs = since(t0);
+  *total = {};
+  for (const TraceCounters& c : counters) total->add(c);
+  return secs;
+}
+
+Scene scene_of(std::shared_ptr<MemoryGraph> g, const GraphBuilder& b, const Placed& p,
+               const std::string& name) {
+  Scene s;
+  s.name = name;
+  s.nodes = g;
+  s.root = b.root_edge(p.part, p.place);
+  s.materials = {Material{}};
+  s.counts = count_nodes(*g, s.root.child);
+  return s;
+}
+
+// Boxwood's import of a triangle soup: hierarchy, and sharing if asked.
+Scene import(const Triangles& tri, bool share, double* build_s, MeshStats* st) {
+  auto g = std::make_shared<MemoryGraph>();
+  static const std::vector<Material> mats{Material{}};
+  GraphBuilder b(*g, mats);
+  MeshOptions o;
+  o.share = share;
+  auto t0 = std::chrono::steady_clock::now();
+  Placed p = build_mesh(*g, b, as_mesh_file(tri), {}, 0, o, st, "triangles");
+  *build_s = since(t0);
+  return scene_of(g, b, p, "import");
+}
+
+double agreement(const std::vector<float>& a, const std::vector<float>& b) {
+  size_t same = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    bool ha = a[i] < std::numeric_limits<float>::infinity(),
+         hb = b[i] < std::numeric_limits<float>::infinity();
+    if (ha == hb && (!ha || std::fabs(a[i] - b[i]) <= 1e-3f * std::max(a[i], b[i]))) ++same;
+  }
+  return 100.0 * static_cast<double>(same) / static_cast<double>(a.size());
+}
+
+void race(const std::string& title, const View& view, std::vector<Contender>& cs, int w, int h,
+          const std::vector<int>& threads, int repeats) {
+  Camera cam = Camera::from_view(view, w, h);
+  std::printf("\n### %s\n\n", title.c_str());
+  std::printf("%dx%d primary rays, best of %d; view eye (%g, %g, %g) look (%g, %g, %g) fov %g\n\n",
+              w, h, repeats, view.eye.x, view.eye.y, view.eye.z, view.look.x, view.look.y,
+              view.look.z, view.fov);
+  std::printf(
+      "| engine | triangles | build s | memory MB | threads | Mrays/s | vs Embree flat | "
+      "hit pixels | agree %% | box tests/ray |\n");
+  std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+  std::vector<float> reference;  // Embree flat's picture, for agreement
+  for (int th : threads) {
+    double embree_mrays = 0;
+    for (const Contender& c : cs) {
+      double best = kInfinity;
+      std::vector<float> t;
+      TraceCounters counters;
+      for (int r = 0; r < repeats; ++r) {
+        double s = c.embree ? c.embree->render(cam, w, h, th, &t)
+                            : render_boxwood(*c.boxwood, cam, w, h, th, &t, &counters);
+        best = std::min(best, s);
+      }
+      double mrays = static_cast<double>(w) * h / best / 1e6;
+      if (c.engine == "Embree flat") {
+        embree_mrays = mrays;
+        reference = t;
+      }
+      size_t hits = 0;
+      for (float v : t) hits += v < std::numeric_limits<float>::infinity();
+      char tests[32] = "-";
+      if (c.boxwood)
+        std::snprintf(tests, sizeof tests, "%.1f",
+                      static_cast<double>(counters.box_tests[0]) / (static_cast<double>(w) * h));
+      std::printf(
+          "| %s | %llu | %.2f | %.1f | %d | %.2f | %s | %zu | %.3f | %s |\n", c.engine.c_str(),
+          static_cast<unsigned long long>(c.triangles), c.build_s, c.bytes / 1048576.0, th, mrays,
+          embree_mrays > 0 ? (std::to_string(mrays / embree_mrays).substr(0, 5) + "×").c_str()
+                           : "-",
+          hits, reference.empty() ? 100.0 : agreement(reference, t), tests);
+      std::fflush(stdout);
+    }
+  }
+}
+
+void cost_line(const std::string& what, const Scene& s) {
+  std::printf("- %s: expected box tests per ray through the root (cost model) %.1f\n", what.c_str(),
+              expected_box_tests(*s.nodes, s.root));
+}
+
+int run(int argc, char** argv) {
+  CLI::App app{"Boxwood against Embree: primary rays on the same triangles"};
+  int levels = 8, city = 2, repeats = 3;
+  std::string size = "1024x768";
+  std::vector<int> threads{1, 2};
+  app.add_option("--levels", levels, "Asteroid subdivisions (20*4^L triangles)")
+      ->check(CLI::Range(1, 10));
+  app.add_option("--city", city, "City size (4^K districts)")->check(CLI::Range(0, 4));
+  app.add_option("--size", size, "Image WxH");
+  app.add_option("--threads", threads, "Thread counts")->delimiter(',');
+  app.add_option("--repeats", repeats, "Renders per measurement (best is kept)")
+      ->check(CLI::Range(1, 20));
+  CLI11_PARSE(app, argc, argv);
+  int w = 0, h = 0;
+  if (std::sscanf(size.c_str(), "%dx%d", &w, &h) != 2 || w < 1 || h < 1 || w > 8192 || h > 8192)
+    throw std::invalid_argument("--size must be WxH");
+
+  // The large single mesh.
+  {
+    Triangles tri = asteroid(levels, 1);
+    double bw_build = 0;
+    MeshStats st;
+    Scene bw = import(tri, true, &bw_build, &st);
+    auto em = EmbreeScene::flat(tri);
+    uint64_t n = tri.f.size();
+    std::vector<Contender> cs{
+        {"Boxwood", bw_build, static_cast<double>(bw.counts.bytes), n, &bw, nullptr},
+        {"Embree flat", em->build_s(), static_cast<double>(em->bytes()), n, nullptr, em.get()}};
+    View v{"asteroid", {0.4, -3.6, 1.1}, {0, 0, 0}, {0, 0, 1}, 40};
+    race("Large single mesh: asteroid, " + std::to_string(n) + " triangles", v, cs, w, h, threads,
+         repeats);
+    std::printf("\n");
+    cost_line("Boxwood asteroid", bw);
+    std::printf("- Boxwood asteroid: %llu nodes stored, depth %d\n",
+                static_cast<unsigned long long>(bw.counts.stored), bw.counts.depth);
+  }
+
+  // The instanced scene.
+  {
+    auto t0 = std::chrono::steady_clock::now();
+    Scene native = load_builtin("city?size=" + std::to_string(city));
+    double native_build = since(t0);
+    Triangles tri = unfold(native);
+    Instanced inst = cut_instances(native, 4096);
+    uint64_t n = tri.f.size();
+    double imp_build = 0;
+    MeshStats st;
+    Scene imported = import(tri, true, &imp_build, &st);
+    auto flat = EmbreeScene::flat(tri);
+    auto two = EmbreeScene::instanced(inst);
+    std::vector<Contender> cs{
+        {"Boxwood city graph", native_build, static_cast<double>(native.counts.bytes),
+         native.counts.terminal_instanced, &native, nullptr},
+        {"Boxwood from triangles", imp_build, static_cast<double>(imported.counts.bytes), n,
+         &imported, nullptr},
+        {"Embree flat", flat->build_s(), static_cast<double>(flat->bytes()), n, nullptr,
+         flat.get()},
+        {"Embree instances", two->build_s(), static_cast<double>(two->bytes()), n, nullptr,
+         two.get()}};
+    View v = native.views.front();
+    for (const View& x : native.views)
+      if (x.name == (city > 0 ? "overview" : "default")) v = x;
+    race("Instanced scene: builtin:city?size=" + std::to_string(city) + ", " + std::to_string(n) +
+             " triangles",
+         v, cs, w, h, threads, repeats);
+    std::printf("\n");
+    std::printf(
+        "- the city graph has %llu terminal rectangles and polygons (%llu stored); "
+        "unfolded they are %llu triangles\n",
+        static_cast<unsigned long long>(native.counts.terminal_instanced),
+        static_cast<unsigned long long>(native.counts.terminal_stored),
+        static_cast<unsigned long long>(n));
+    std::printf("- Embree instances: %zu prototypes, %zu instances, %zu loose triangles\n",
+                inst.prototypes.size(), inst.instances.size(), inst.loose.f.size());
+    std::printf(
+        "- Boxwood from triangles: %llu pieces, %llu copies found, %llu nodes merged, "
+        "%llu nodes stored\n",
+        static_cast<unsigned long long>(st.pieces), static_cast<unsigned long long>(st.copies),
+        static_cast<unsigned long long>(st.merged),
+        static_cast<unsigned long long>(imported.counts.stored));
+    cost_line("Boxwood city graph", native);
+    cost_line("Boxwood from triangles", imported);
+  }
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  std::printf("- peak resident memory of the whole run: %.0f MB\n", static_cast<double>(ru.ru_maxrss) / 1024.0);
+  return 0;
+}
+
+}  // namespace
+}  // namespace boxwood::race
+
+int main(int argc, char** argv) {
+  try {
+    return boxwood::race::run(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "boxwood_mesh_race: error: %s\n", e.what());
+    return 1;
+  }
+}

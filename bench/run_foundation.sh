@@ -1,0 +1,118 @@
+#!/usr/bin/env bash
+# The foundation benchmarks (issue 2) on builtin:city at 1024x768: primary-ray
+# throughput at 1 and 2 threads, and the spp and lod accuracy ladders. Writes
+# docs/img/foundation_*.png and rewrites the '## Foundation (issue 2)' section
+# of docs/BENCHMARKS.md (other sections are kept as they are).
+#
+#   bash bench/run_foundation.sh          # takes about two minutes on 2 cores
+#   BOXWOOD=path/to/boxwood REPEATS=5 bash bench/run_foundation.sh
+# (SIZE and DOC may be overridden too, for a quick check of the script.)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+BOXWOOD=${BOXWOOD:-build/server/boxwood}
+MICRO=${MICRO:-$(dirname "$(dirname "$BOXWOOD")")/bench/boxwood_micro}
+REPEATS=${REPEATS:-3}
+SCENE=builtin:city
+SIZE=${SIZE:-1024x768}
+DOC=${DOC:-docs/BENCHMARKS.md}
+HEADING='## Foundation (issue 2)'
+
+if [ ! -x "$BOXWOOD" ]; then bash tools/build.sh; fi
+command -v gnuplot >/dev/null || { echo "run_foundation: gnuplot is missing (bash tools/setup.sh)" >&2; exit 1; }
+mkdir -p docs/img
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+load=$(cut -d' ' -f1-3 /proc/loadavg)
+
+# Runs one report; its command, as run, goes into the doc above its table.
+report() {  # NAME ARGS...
+  local name=$1
+  shift
+  local cmd=("$BOXWOOD" bench "$@" --plot "docs/img/foundation_$name.png")
+  echo "run_foundation: ${cmd[*]}" >&2
+  "${cmd[@]}" >"$work/$name.md"
+  printf '%s\n' "${cmd[*]}" >"$work/$name.cmd"
+}
+
+report throughput throughput "$SCENE" --size "$SIZE" --threads-list 1,2 --repeats "$REPEATS"
+report spp spp "$SCENE" --size "$SIZE" --spp-list 1,4,16 --reference-spp 64 --repeats "$REPEATS"
+report lod lod "$SCENE" --size "$SIZE" --lod-list 0,0.5,1,2,4 --reference-lod 0 --repeats "$REPEATS"
+micro_cmd="$MICRO --benchmark_min_time=0.5"
+if [ -x "$MICRO" ]; then $micro_cmd 2>/dev/null | grep -E '^(Benchmark|BM_|-)' >"$work/micro.txt"; fi
+
+commit=$(git rev-parse --short HEAD 2>/dev/null || echo unknown)
+if [ -n "$(git status --porcelain -- core scenes server 2>/dev/null)" ]; then
+  commit="$commit (with uncommitted changes in core/scenes/server)"
+fi
+
+figure() {  # NAME TITLE
+  echo "### $2"
+  echo
+  echo '```sh'
+  cat "$work/$1.cmd"
+  echo '```'
+  echo
+  cat "$work/$1.md"
+  echo
+  echo "![$2](img/foundation_$1.png)"
+  echo
+}
+
+{
+  echo "$HEADING"
+  echo
+  echo "Produced by \`bash bench/run_foundation.sh\` on $(date -u '+%Y-%m-%d %H:%M UTC'), commit $commit."
+  echo
+  echo "| machine | |"
+  echo "| --- | --- |"
+  echo "| \`nproc\` | $(nproc) |"
+  echo "| CPU (\`lscpu\`) | $(lscpu | sed -n 's/^Model name: *//p' | head -1) |"
+  echo "| RAM | $(awk '/MemTotal/ {printf "%.1f GiB", $2 / 1048576}' /proc/meminfo) |"
+  echo "| OS | $(. /etc/os-release && echo "$PRETTY_NAME"), $(uname -r) |"
+  echo "| load average before the run | $load |"
+  echo
+  echo "The machine is shared with other jobs and noisy: absolute times move from run to run."
+  echo "Every time is the best of $REPEATS render(s); compare ratios within one table (one run),"
+  echo "not numbers across runs or machines. Errors are exact: the renderer is deterministic,"
+  echo "and each report checks that repeated renders give bit-identical images."
+  echo
+  figure throughput "Primary-ray throughput"
+  echo "Primary-only is the rate of the search alone (one ray per pixel, no secondary rays);"
+  echo "full shading adds the scene's shadow and reflection rays. The 2-thread row's speedup is"
+  echo "the 2/1 ratio, measured in the same run with the thread counts interleaved."
+  echo
+  figure spp "Samples per pixel"
+  echo "RMSE is against the 64-spp image (linear RGB, all channels): the cost of antialiasing."
+  echo
+  figure lod "Resolution clipping"
+  echo "RMSE is against the unclipped image (\`--lod 0\`): what stopping the search at nodes under"
+  echo "the given number of pixels costs in accuracy, and saves in time."
+  echo
+  if [ -s "$work/micro.txt" ]; then
+    echo "### Micro-benchmarks (Google Benchmark, one thread)"
+    echo
+    echo '```sh'
+    echo "$micro_cmd"
+    echo '```'
+    echo
+    echo '```'
+    cat "$work/micro.txt"
+    echo '```'
+    echo
+  fi
+} >"$work/section.md"
+
+# Replace our section (from its heading to the next '## ' heading) or append it.
+if [ ! -f "$DOC" ]; then
+  printf '# Benchmarks\n\nMeasured figures of Boxwood, each with the command that produced it.\n\n' >"$DOC"
+fi
+awk -v heading="$HEADING" -v section="$work/section.md" '
+  function emit() { while ((getline line < section) > 0) print line; done = 1 }
+  $0 == heading { emit(); skipping = 1; next }
+  skipping && /^## / { skipping = 0 }
+  !skipping { print; last = $0 }
+  END { if (!done) { if (last != "") print ""; emit() } }
+' "$DOC" >"$work/doc.md"
+mv "$work/doc.md" "$DOC"
+echo "run_foundation: wrote $DOC and docs/img/foundation_{throughput,spp,lod}.png" >&2

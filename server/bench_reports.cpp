@@ -1,0 +1,161 @@
+#include "server/bench_reports.h"
+
+#include <cstdio>
+#include <stdexcept>
+
+#include "server/bench_ladder.h"
+
+namespace boxwood {
+
+namespace {
+
+std::string fmt(const char* spec, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, spec, v);
+  return buf;
+}
+
+uint64_t total(const TraceCounters& c) {
+  uint64_t n = 0;
+  for (uint64_t r : c.rays) n += r;
+  return n;
+}
+
+std::string ray_breakdown(const TraceCounters& c) {
+  std::string s = std::to_string(total(c)) + " rays:";
+  for (int k = 0; k < kRayTypes; ++k)
+    if (c.rays[k] || k == 0)
+      s += std::string(k ? "," : "") + " " + std::to_string(c.rays[k]) + " " +
+           ray_type_name(static_cast<RayType>(k));
+  return s;
+}
+
+// "`builtin:city`, view `default`, 1024x768"
+std::string target_line(const BenchTarget& t) {
+  return "`" + t.source + "`, view `" + t.view.name + "`, " + std::to_string(t.base.width) + "x" +
+         std::to_string(t.base.height);
+}
+
+std::string threads_text(int threads) {
+  return threads == 0 ? "all cores"
+                      : std::to_string(threads) + " thread" + (threads > 1 ? "s" : "");
+}
+
+std::string best_of_text(int repeats) {
+  return repeats == 1 ? "one render" : "best of " + std::to_string(repeats) + " renders";
+}
+
+void say(const BenchTarget& t, const std::string& line) {
+  if (t.log) t.log(line);
+}
+
+Report ladder_report(const BenchTarget& t, const LadderSpec& spec, const RungRenderer& render,
+                     const std::string& title, const std::string& settings) {
+  auto log = [&](const LadderRung& r) {
+    say(t, spec.parameter.key + " " + fmt("%g", r.value) + ": " + fmt("%.3f", r.seconds) +
+               " s, rmse " + fmt("%.5f", r.rmse) + (r.reference ? " (reference)" : ""));
+  };
+  Report rep;
+  rep.title = title;
+  rep.table = ladder_table(spec, run_ladder(spec, render, log));
+  rep.plot = ladder_plot(spec, title);
+  rep.caption = target_line(t) + ", " + settings + ", " + threads_text(t.base.threads) +
+                "; time: " + best_of_text(t.repeats) + "; reference: " + spec.parameter.key + " " +
+                fmt("%g", spec.reference) + "; pixels off: largest channel difference above " +
+                fmt("%g", spec.threshold) + " (linear); Mrays/s counts rays of every type.";
+  return rep;
+}
+
+}  // namespace
+
+Report throughput_report(const BenchTarget& t, const std::vector<int>& threads) {
+  if (threads.empty()) throw std::invalid_argument("a throughput report needs a thread count");
+  Scene primary_only = *t.scene;
+  primary_only.effects = Effects{false, false, false, 0};
+  std::vector<BestOf> primary(threads.size()), full(threads.size());
+  for (int rep = 0; rep < t.repeats; ++rep) {
+    for (size_t i = 0; i < threads.size(); ++i) {
+      RenderSettings s = t.base;
+      s.threads = threads[i];
+      primary[i].run([&] { return render(primary_only, t.view, s); });
+      full[i].run([&] { return render(*t.scene, t.view, s); });
+      say(t, "repeat " + std::to_string(rep + 1) + ", " + threads_text(threads[i]) + ": " +
+                 fmt("%.3f", primary[i].seconds()) + " s primary-only, " +
+                 fmt("%.3f", full[i].seconds()) + " s full (best so far)");
+    }
+  }
+  const TraceCounters& pc = primary[0].first().counters;
+  if (total(pc) != pc.rays[0])
+    throw std::runtime_error("with every effect off the render still traced secondary rays");
+
+  Report r;
+  r.title = "Primary-ray throughput";
+  r.table.columns = {{"threads", "threads", 0},
+                     {"primary-only time (s)", "primary_s", 3},
+                     {"primary-only Mrays/s", "primary_mrays_s", 3},
+                     {"primary-only speedup", "primary_speedup", 2},
+                     {"full-shading time (s)", "full_s", 3},
+                     {"full-shading Mrays/s (all rays)", "full_mrays_s", 3},
+                     {"full-shading speedup", "full_speedup", 2}};
+  for (size_t i = 0; i < threads.size(); ++i) {
+    double ps = primary[i].seconds(), fs = full[i].seconds();
+    r.table.add_row({static_cast<double>(threads[i]), ps,
+                     static_cast<double>(pc.rays[0]) / ps / 1e6, primary[0].seconds() / ps, fs,
+                     static_cast<double>(total(full[i].first().counters)) / fs / 1e6,
+                     full[0].seconds() / fs});
+  }
+  r.caption = target_line(t) + ", " + std::to_string(t.base.spp) + " spp, lod " +
+              fmt("%g", t.base.lod_px) + "; time: " + best_of_text(t.repeats) +
+              ", thread counts interleaved in each repeat; speedup against the first "
+              "row. Primary-only: the scene with every effect off (" +
+              ray_breakdown(pc) + "); full shading: the scene's own effects (" +
+              ray_breakdown(full[0].first().counters) + ").";
+  r.plot.title = r.title;
+  r.plot.xlabel = "threads";
+  r.plot.ylabel = "Mrays/s";
+  r.plot.x = "threads";
+  r.plot.series = {{"primary_mrays_s", "primary rays only"},
+                   {"full_mrays_s", "full shading (all rays)"}};
+  r.plot.integer_xtics = true;
+  return r;
+}
+
+Report spp_report(const BenchTarget& t, const std::vector<int>& spp, int reference_spp,
+                  double threshold) {
+  LadderSpec spec;
+  spec.parameter = {"spp", "spp", 0};
+  for (int v : spp) spec.values.push_back(v);
+  spec.reference = reference_spp;
+  spec.repeats = t.repeats;
+  spec.threshold = threshold;
+  auto render_at = [&](double v) {
+    RenderSettings s = t.base;
+    s.spp = static_cast<int>(v);
+    return render(*t.scene, t.view, s);
+  };
+  return ladder_report(t, spec, render_at, "Samples per pixel: error against time",
+                       "lod " + fmt("%g", t.base.lod_px));
+}
+
+Report lod_report(const BenchTarget& t, const std::vector<double>& lod, double reference_lod,
+                  double threshold) {
+  LadderSpec spec;
+  spec.parameter = {"lod (px)", "lod", 2};
+  spec.values = lod;
+  spec.reference = reference_lod;
+  spec.repeats = t.repeats;
+  spec.threshold = threshold;
+  auto render_at = [&](double v) {
+    RenderSettings s = t.base;
+    s.lod_px = v;
+    return render(*t.scene, t.view, s);
+  };
+  return ladder_report(t, spec, render_at, "Resolution clipping: error against time",
+                       std::to_string(t.base.spp) + " spp");
+}
+
+std::string report_markdown(const Report& r) {
+  return r.caption + "\n\n" + markdown(r.table);
+}
+
+}  // namespace boxwood

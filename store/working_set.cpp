@@ -1,0 +1,190 @@
+#include "store/working_set.h"
+
+#include <bit>
+
+#include "core/expander.h"
+#include "store/store_error.h"
+
+namespace boxwood {
+
+namespace {
+
+// The cache's own memory per block: its hash-map node and Entry, its LRU link
+// and its shared_ptr control block.
+constexpr uint64_t kBookkeepingBytes = 160;
+
+uint64_t mix(uint64_t z) {
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+}  // namespace
+
+size_t WorkingSet::KeyHash::operator()(const Key& k) const {
+  return static_cast<size_t>(mix(k.value ^ (static_cast<uint64_t>(k.space) * 0x9E3779B97F4A7C15ull)));
+}
+
+WorkingSet::WorkingSet(std::shared_ptr<BlockLoader> loader, WorkingSetOptions o)
+    : loader_(std::move(loader)), budget_(o.budget_bytes) {
+  size_t n = std::bit_ceil(static_cast<size_t>(std::max(o.shards, 1)));
+  for (size_t i = 0; i < n; ++i) shards_.push_back(std::make_unique<Shard>());
+}
+
+WorkingSet::WorkingSet(std::shared_ptr<NodeSource> nodes, WorkingSetOptions o)
+    : WorkingSet(std::shared_ptr<BlockLoader>(), o) {
+  nodes_ = std::move(nodes);
+}
+
+WorkingSet::~WorkingSet() = default;
+
+uint64_t WorkingSet::block_bytes(const Block& b) {
+  uint64_t bytes = sizeof(Block) + kBookkeepingBytes + (b.nodes.capacity() - b.nodes.size()) * sizeof(Node);
+  for (const Node& n : b.nodes) bytes += node_bytes(n);
+  return bytes;
+}
+
+WorkingSet::Shard& WorkingSet::shard_of(const Key& k) {
+  return *shards_[KeyHash{}(k) & (shards_.size() - 1)];
+}
+
+void WorkingSet::touch(Shard& s, Entry& e) {
+  e.tick = clock_.fetch_add(1, std::memory_order_relaxed) + 1;
+  if (s.lru.begin() != e.lru) s.lru.splice(s.lru.begin(), s.lru, e.lru);
+}
+
+// New references to a block are handed out only here, under its shard's lock:
+// so a block whose use_count() is 1 under that lock is held by nobody but the
+// cache, and stays so until the lock is released.
+template <class Load>
+std::shared_ptr<const Block> WorkingSet::fetch(Key key, Load&& load) {
+  Shard& s = shard_of(key);
+  std::unique_lock lock(s.mutex);
+  for (;;) {
+    auto it = s.entries.find(key);
+    if (it == s.entries.end()) break;
+    if (it->second.block) {
+      s.hits++;
+      touch(s, it->second);
+      return it->second.block;
+    }
+    // Another thread is bringing it in: wait for it rather than read it twice.
+    // If that load fails, the entry goes and this thread tries itself.
+    s.loaded.wait(lock);
+  }
+  s.misses++;
+  Entry& e = s.entries.try_emplace(key).first->second;
+  e.key = key;
+  lock.unlock();
+
+  std::shared_ptr<const Block> block;
+  try {
+    block = std::make_shared<const Block>(load());
+  } catch (...) {
+    lock.lock();
+    s.entries.erase(key);
+    lock.unlock();
+    s.loaded.notify_all();
+    throw;
+  }
+  uint64_t bytes = block_bytes(*block);
+
+  lock.lock();
+  e.block = block;
+  e.bytes = bytes;
+  s.lru.push_front(&e);
+  e.lru = s.lru.begin();
+  e.tick = clock_.fetch_add(1, std::memory_order_relaxed) + 1;
+  if (key.space == Space::Loaded) {
+    s.store_reads++;
+    s.store_bytes += block->read_bytes;
+  } else {
+    s.expansions++;
+  }
+  uint64_t now = resident_.fetch_add(bytes) + bytes;
+  uint64_t peak = peak_.load();
+  while (now > peak && !peak_.compare_exchange_weak(peak, now)) {
+  }
+  lock.unlock();
+  s.loaded.notify_all();
+  evict_to_budget();  // `block` is held here, so it stays
+  return block;
+}
+
+void WorkingSet::evict_to_budget() {
+  if (budget_ == 0) return;
+  std::vector<std::shared_ptr<const Block>> evicted;  // freed after the locks are released
+  while (resident_.load() > budget_) {
+    // The least recently used block nobody holds, over all shards (one shard
+    // lock at a time): with one thread, exactly LRU whatever the shard count.
+    Shard* best = nullptr;
+    Key best_key{};
+    uint64_t best_tick = ~uint64_t{0};
+    for (auto& sp : shards_) {
+      std::lock_guard lock(sp->mutex);
+      for (auto it = sp->lru.rbegin(); it != sp->lru.rend(); ++it) {
+        if ((*it)->block.use_count() > 1) continue;  // pinned: a render holds a node of it
+        if ((*it)->tick < best_tick) {
+          best = sp.get();
+          best_key = (*it)->key;
+          best_tick = (*it)->tick;
+        }
+        break;
+      }
+    }
+    if (!best) return;  // everything resident is in use
+    std::lock_guard lock(best->mutex);
+    auto it = best->entries.find(best_key);
+    if (it == best->entries.end() || it->second.tick != best_tick ||
+        it->second.block.use_count() != 1)
+      continue;  // used or evicted meanwhile: look again
+    Entry& e = it->second;
+    evicted.push_back(std::move(e.block));
+    best->lru.erase(e.lru);
+    resident_ -= e.bytes;
+    best->evictions++;
+    best->entries.erase(it);
+  }
+}
+
+NodePtr WorkingSet::get(NodeId id) {
+  if (!loader_) return nodes_->get(id);
+  BlockRef ref = loader_->locate(id);
+  std::shared_ptr<const Block> b =
+      fetch({ref.block, Space::Loaded}, [&] { return loader_->load(ref.block); });
+  if (ref.slot >= b->nodes.size())
+    throw StoreError(loader_->name() + ": node " + std::to_string(id) + " is missing (its block, " +
+                     std::to_string(ref.block) + ", holds " + std::to_string(b->nodes.size()) +
+                     " nodes)");
+  const Node* n = &b->nodes[ref.slot];
+  return NodePtr(std::move(b), n);
+}
+
+NodePtr WorkingSet::expand(NodeId id, const Node& deferred) {
+  std::shared_ptr<const Block> b = fetch({id, Space::Expanded}, [&] {
+    Block block;
+    block.nodes.push_back(expander(deferred.expander).expand(deferred));
+    return block;
+  });
+  const Node* n = &b->nodes[0];
+  return NodePtr(std::move(b), n);
+}
+
+CacheCounters WorkingSet::cache_counters() const {
+  CacheCounters c;
+  for (const auto& sp : shards_) {
+    std::lock_guard lock(sp->mutex);
+    c.hits += sp->hits;
+    c.misses += sp->misses;
+    c.evictions += sp->evictions;
+    c.store_reads += sp->store_reads;
+    c.store_bytes += sp->store_bytes;
+    c.expansions += sp->expansions;
+  }
+  c.resident_bytes = resident_.load();
+  c.peak_bytes = peak_.load();
+  c.budget_bytes = budget_;
+  return c;
+}
+
+}  // namespace boxwood

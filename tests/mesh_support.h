@@ -1,0 +1,129 @@
+// Meshes made in code for the mesh tests: closed surfaces, triangle soups and
+// their OBJ text, written to a temporary folder the test owns.
+#pragma once
+#include <unistd.h>
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "scenes/src/scene_json.h"
+#include "tests/support.h"
+
+namespace boxwood::test {
+
+struct TriMesh {
+  std::vector<Vec3> v;
+  std::vector<std::array<uint32_t, 3>> f;  // counter-clockwise seen from outside
+};
+
+// An icosahedron subdivided `levels` times onto the unit sphere, each vertex
+// then moved radially by up to ±noise: a closed, irregular mesh.
+inline TriMesh icosphere(int levels, double noise, uint64_t seed) {
+  const double t = (1 + std::sqrt(5.0)) / 2;
+  TriMesh m;
+  m.v = {{-1, t, 0},  {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t},  {0, 1, t},
+         {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
+  m.f = {{0, 11, 5},  {0, 5, 1},  {0, 1, 7},  {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+         {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
+         {3, 8, 9},   {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
+  for (Vec3& p : m.v) p = normalize(p);
+  for (int l = 0; l < levels; ++l) {
+    std::map<std::pair<uint32_t, uint32_t>, uint32_t> mid;
+    auto middle = [&](uint32_t a, uint32_t b) {
+      auto key = std::minmax(a, b);
+      auto [it, fresh] = mid.try_emplace({key.first, key.second}, 0);
+      if (fresh) {
+        it->second = static_cast<uint32_t>(m.v.size());
+        m.v.push_back(normalize(m.v[a] + m.v[b]));
+      }
+      return it->second;
+    };
+    std::vector<std::array<uint32_t, 3>> next;
+    for (auto [a, b, c] : m.f) {
+      uint32_t ab = middle(a, b), bc = middle(b, c), ca = middle(c, a);
+      next.push_back({a, ab, ca});
+      next.push_back({b, bc, ab});
+      next.push_back({c, ca, bc});
+      next.push_back({ab, bc, ca});
+    }
+    m.f = std::move(next);
+  }
+  Rng rng(seed);
+  for (Vec3& p : m.v) p = p * (1 + rng.uniform(-noise, noise));
+  return m;
+}
+
+// `n` triangles of random size and orientation scattered in a cube of side 2.
+inline TriMesh soup(int n, uint64_t seed) {
+  Rng rng(seed);
+  TriMesh m;
+  for (int i = 0; i < n; ++i) {
+    Vec3 c = rng.in_box({-1, -1, -1}, {1, 1, 1});
+    double size = 0.02 * std::pow(10.0, rng.uniform(0, 1.3));
+    for (int k = 0; k < 3; ++k) m.v.push_back(c + rng.unit_vector() * size);
+    uint32_t b = static_cast<uint32_t>(3 * i);
+    m.f.push_back({b, b + 1, b + 2});
+  }
+  return m;
+}
+
+// Möller–Trumbore in double on a file's own triangle: an answer that shares
+// nothing with the box representation (kInfinity: no hit).
+inline double triangle_t(const Ray& r, Vec3 a, Vec3 b, Vec3 c) {
+  Vec3 e1 = b - a, e2 = c - a, p = cross(r.d, e2);
+  double det = dot(e1, p);
+  if (det == 0) return kInfinity;
+  Vec3 s = r.o - a;
+  double u = dot(s, p) / det;
+  Vec3 q = cross(s, e1);
+  double v = dot(r.d, q) / det, t = dot(e2, q) / det;
+  return u >= 0 && v >= 0 && u + v <= 1 && t > 0 ? t : kInfinity;
+}
+
+inline std::string obj_text(const TriMesh& m) {
+  std::string s;
+  char line[160];
+  for (Vec3 p : m.v) {
+    std::snprintf(line, sizeof line, "v %.17g %.17g %.17g\n", p.x, p.y, p.z);
+    s += line;
+  }
+  for (auto f : m.f) {
+    std::snprintf(line, sizeof line, "f %u %u %u\n", f[0] + 1, f[1] + 1, f[2] + 1);
+    s += line;
+  }
+  return s;
+}
+
+// A folder of this test process, emptied when the process ends.
+inline const std::filesystem::path& temp_dir() {
+  static struct Dir {
+    std::filesystem::path path =
+        std::filesystem::temp_directory_path() / ("boxwood_mesh_" + std::to_string(::getpid()));
+    Dir() { std::filesystem::create_directories(path); }
+    ~Dir() {
+      std::error_code ec;
+      std::filesystem::remove_all(path, ec);
+    }
+  } dir;
+  return dir.path;
+}
+
+inline std::string write_file(const std::string& name, const std::string& text) {
+  std::filesystem::path p = temp_dir() / name;
+  std::ofstream(p, std::ios::binary) << text;
+  return p.string();
+}
+
+// A scene of one mesh definition `def` (a JSON object's members after
+// "type": "mesh"), placed by the JSON transform list `transform`.
+inline Scene mesh_scene(const std::string& def, const std::string& transform = "[]") {
+  std::string text = R"({"definitions": {"m": {"type": "mesh", )" + def +
+                     R"(}}, "root": [{"ref": "m", "transform": )" + transform + "}]}";
+  return load_scene_text(text, "test.json", temp_dir().string());
+}
+
+}  // namespace boxwood::test

@@ -1,0 +1,220 @@
+// The bench code (tables, plots, ladders, reports, CLI) on tiny inputs, so the
+// benchmarks in docs/BENCHMARKS.md cannot silently rot.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <string>
+
+#include "scenes/src/builtin.h"
+#include "server/bench_ladder.h"
+#include "server/bench_plot.h"
+#include "server/bench_reports.h"
+#include "server/bench_table.h"
+
+namespace boxwood {
+
+namespace {
+
+Table two_columns() {
+  Table t;
+  t.columns = {{"spp", "spp", 0}, {"time (s)", "time_s", 3}};
+  t.add_row({4, 0.12345});
+  t.add_row({16, std::numeric_limits<double>::quiet_NaN()});
+  return t;
+}
+
+// A render whose image is the value everywhere: its RMSE against value r is |v - r|.
+RenderResult flat(double v) {
+  RenderResult r;
+  r.image = Image(4, 2);
+  for (float& c : r.image.rgb) c = static_cast<float>(v);
+  r.counters.rays[0] = 8;
+  return r;
+}
+
+LadderSpec knob(std::vector<double> values, double reference, int repeats) {
+  LadderSpec spec;
+  spec.parameter = {"knob", "knob", 2};
+  spec.values = std::move(values);
+  spec.reference = reference;
+  spec.repeats = repeats;
+  return spec;
+}
+
+// The ladder over flat() images, counting the renders.
+std::vector<LadderRung> run_flat_ladder(const LadderSpec& spec, int* calls) {
+  return run_ladder(spec, [calls](double v) {
+    ++*calls;
+    return flat(v);
+  });
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// Runs the CLI; returns its exit status, with stdout and stderr in *out.
+int run_cli(const std::string& args, std::string* out) {
+  std::string cmd = std::string(BOXWOOD_BIN) + " " + args + " 2>&1";
+  FILE* p = ::popen(cmd.c_str(), "r");
+  char buf[4096];
+  size_t n;
+  out->clear();
+  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) out->append(buf, n);
+  int status = ::pclose(p);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string temp_path(const std::string& name) {
+  return ::testing::TempDir() + "boxwood_bench_" + name;
+}
+
+}  // namespace
+
+TEST(BenchTable, WritesMarkdownAndCsv) {
+  Table t = two_columns();
+  EXPECT_EQ(markdown(t), "| spp | time (s) |\n| ---: | ---: |\n| 4 | 0.123 |\n| 16 | – |\n");
+  EXPECT_EQ(csv(t), "spp,time_s\n4,0.12345\n16,\n");
+  EXPECT_THROW(t.add_row({1}), std::invalid_argument);
+  EXPECT_EQ(t.column("time_s"), 1u);
+  EXPECT_THROW(t.column("rmse"), std::invalid_argument);
+}
+
+TEST(BenchTable, WritesFilesAndRefusesMissingFolders) {
+  std::string path = temp_path("table.csv");
+  write_text_file(path, "a,b\n");
+  EXPECT_EQ(slurp(path), "a,b\n");
+  EXPECT_NO_THROW(check_output_path("--csv", path));
+  EXPECT_THROW(check_output_path("--csv", "/nonexistent-folder/x.csv"), std::invalid_argument);
+  EXPECT_THROW(write_text_file("/nonexistent-folder/x.csv", "x"), std::runtime_error);
+  std::remove(path.c_str());
+}
+
+TEST(BenchLadder, ErrorsAreAgainstTheReferenceAndItIsRenderedOnce) {
+  LadderSpec spec = knob({0.5, 0.25}, 1, 2);
+  spec.threshold = 0.6;
+  int calls = 0;
+  auto rungs = run_flat_ladder(spec, &calls);
+  EXPECT_EQ(calls, 6);  // 3 settings × 2 repeats
+  ASSERT_EQ(rungs.size(), 3u);
+  EXPECT_DOUBLE_EQ(rungs[0].rmse, 0.5);
+  EXPECT_DOUBLE_EQ(rungs[1].rmse, 0.75);
+  EXPECT_FALSE(rungs[0].reference);
+  EXPECT_TRUE(rungs[2].reference);
+  EXPECT_EQ(rungs[2].value, 1);
+  EXPECT_EQ(rungs[2].rmse, 0);
+  EXPECT_EQ(rungs[0].differing, 0);  // 0.5 is under the threshold
+  EXPECT_EQ(rungs[1].differing, 1);  // 0.75 is over it, in every pixel
+  EXPECT_EQ(rungs[0].rays, 8u);
+
+  Table t = ladder_table(spec, rungs);
+  ASSERT_EQ(t.rows.size(), 3u);
+  EXPECT_DOUBLE_EQ(t.rows[2][t.column("time_ratio")], 1.0);
+  EXPECT_DOUBLE_EQ(t.rows[1][t.column("differing_pct")], 100.0);
+}
+
+TEST(BenchLadder, AReferenceAmongTheValuesIsNotRenderedAgain) {
+  LadderSpec spec = knob({0, 2}, 0, 3);
+  int calls = 0;
+  auto rungs = run_flat_ladder(spec, &calls);
+  EXPECT_EQ(calls, 6);
+  ASSERT_EQ(rungs.size(), 2u);
+  EXPECT_TRUE(rungs[0].reference);
+  EXPECT_DOUBLE_EQ(rungs[1].rmse, 2.0);
+}
+
+TEST(BenchLadder, RepeatsThatDifferAreAnError) {
+  int calls = 0;
+  EXPECT_THROW(best_of(2, [&] { return flat(++calls); }), std::runtime_error);
+  EXPECT_THROW(best_of(0, [] { return flat(0); }), std::invalid_argument);
+}
+
+TEST(BenchReports, LaddersAndThroughputOnATinyCity) {
+  Scene scene = load_builtin("city");
+  BenchTarget t;
+  t.source = "builtin:city";
+  t.scene = &scene;
+  t.view = scene.views.front();
+  t.base.width = 32;
+  t.base.height = 24;
+  t.repeats = 1;
+
+  Report spp = spp_report(t, {1, 2}, 4, 0.01);
+  ASSERT_EQ(spp.table.rows.size(), 3u);
+  size_t rmse = spp.table.column("rmse");
+  EXPECT_GT(spp.table.rows[0][rmse], 0);
+  EXPECT_EQ(spp.table.rows[2][rmse], 0);  // the reference against itself
+  EXPECT_NE(report_markdown(spp).find("reference: spp 4"), std::string::npos);
+
+  Report lod = lod_report(t, {0, 4}, 0, 0.01);
+  ASSERT_EQ(lod.table.rows.size(), 2u);
+  EXPECT_EQ(lod.table.rows[0][lod.table.column("rmse")], 0);
+
+  Report tp = throughput_report(t, {1, 2});
+  ASSERT_EQ(tp.table.rows.size(), 2u);
+  EXPECT_EQ(tp.table.rows[0][tp.table.column("primary_speedup")], 1);
+  EXPECT_GT(tp.table.rows[1][tp.table.column("primary_mrays_s")], 0);
+  // Primary-only traces exactly one ray per pixel; the city's full shading more.
+  EXPECT_NE(tp.caption.find("(768 rays: 768 primary)"), std::string::npos) << tp.caption;
+}
+
+TEST(BenchPlot, ScriptNamesTheColumnsAndGnuplotDrawsAPng) {
+  Table t = two_columns();
+  PlotSpec p;
+  p.title = "it's a test";
+  p.x = "spp";
+  p.series = {{"time_s", "time"}};
+  p.label = "spp";
+  p.label_prefix = "spp ";
+  std::string script = gnuplot_script(t, p, "/tmp/x.png");
+  EXPECT_NE(script.find("using 1:2 with linespoints"), std::string::npos) << script;
+  EXPECT_NE(script.find("'it''s a test'"), std::string::npos) << script;
+  EXPECT_NE(script.find("16 NaN\n"), std::string::npos) << script;
+  p.series = {{"rmse", "rmse"}};
+  EXPECT_THROW(gnuplot_script(t, p, "/tmp/x.png"), std::invalid_argument);
+
+  if (!have_gnuplot()) GTEST_SKIP() << "gnuplot is not installed (tools/setup.sh installs it)";
+  p.series = {{"time_s", "time"}};
+  std::string png = temp_path("plot.png");
+  write_plot(t, p, png);
+  EXPECT_EQ(slurp(png).substr(0, 8), "\x89PNG\r\n\x1a\n");
+  std::remove(png.c_str());
+}
+
+TEST(BenchCli, WritesCsvAndRejectsBadInput) {
+  std::string out, path = temp_path("cli.csv");
+  ASSERT_EQ(run_cli("bench spp builtin:city --size 16x12 --spp-list 1,2 --reference-spp 4 "
+                    "--repeats 1 --csv " +
+                        path,
+                    &out),
+            0)
+      << out;
+  std::string text = slurp(path);
+  EXPECT_EQ(text.rfind("spp,time_s,time_ratio,rmse,differing_pct,mrays_s\n1,", 0), 0u) << text;
+  EXPECT_NE(text.find("\n4,"), std::string::npos) << text;
+  std::remove(path.c_str());
+
+  for (const char* bad :
+       {"bench spp builtin:city --spp-list 1,x", "bench spp builtin:city --spp-list 0",
+        "bench lod builtin:city --lod-list 1,-2",
+        "bench throughput builtin:city --threads-list 1.5",
+        "bench spp builtin:city --csv /nonexistent-folder/x.csv",
+        "bench lod builtin:city --plot out.jpg", "bench spp builtin:city --view nowhere --size 8x8",
+        "bench throughput builtin:city --repeats 0"}) {
+    EXPECT_NE(run_cli(bad, &out), 0) << bad;
+    EXPECT_NE(out.find("error"), std::string::npos) << bad << ": " << out;
+    EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << bad << ": " << out;
+  }
+}
+
+}  // namespace boxwood

@@ -1,0 +1,219 @@
+// The real `boxwood` binary: bad input of every kind gives a non-zero exit
+// and one clear line on stderr, never a crash; good renders write images that
+// read back; `info` and `render --stats` report what DESIGN.md promises.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "server/image_io.h"
+
+namespace boxwood {
+namespace {
+
+using ::testing::HasSubstr;
+namespace fs = std::filesystem;
+
+// A private folder for one test's files.
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() /
+           ("boxwood_cli_" + std::to_string(::getpid()) + "_" + info->name());
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+
+  std::string write(const std::string& name, const std::string& text) const {
+    std::ofstream(path(name)) << text;
+    return path(name);
+  }
+
+  static std::string slurp(const std::string& p) {
+    std::ifstream in(p);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  }
+
+  struct Run {
+    bool exited = false;  // false: killed by a signal
+    int code = -1;
+    std::string out, err;
+  };
+
+  // Runs the binary with `args` (shell words), capturing stdout and stderr.
+  Run run(const std::string& args) const {
+    std::string cmd = "exec " + std::string(BOXWOOD_BIN) + " " + args + " >" + path("stdout") +
+                      " 2>" + path("stderr") + " </dev/null";
+    int status = std::system(cmd.c_str());
+    Run r;
+    r.exited = WIFEXITED(status);
+    r.code = r.exited ? WEXITSTATUS(status) : -1;
+    r.out = slurp(path("stdout"));
+    r.err = slurp(path("stderr"));
+    return r;
+  }
+
+  // A bad command: non-zero exit (not a signal, not a shell's 126/127) and
+  // exactly one non-empty line on stderr containing `want`.
+  void expect_refused(const std::string& args, const std::string& want) const {
+    Run r = run(args);
+    SCOPED_TRACE("boxwood " + args);
+    EXPECT_TRUE(r.exited) << "killed by a signal";
+    EXPECT_NE(r.code, 0);
+    EXPECT_LT(r.code, 126);
+    ASSERT_FALSE(r.err.empty());
+    EXPECT_EQ(r.err.back(), '\n');
+    EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "more than one line:\n" << r.err;
+    EXPECT_THAT(r.err, HasSubstr(want));
+  }
+
+  // The stats JSON of a 64x48 render of the city with extra `flags`.
+  nlohmann::json city_stats(const std::string& flags) const {
+    std::string stats = path("stats.json");
+    Run r = run("render builtin:city -o " + path("c.png") + " --size 64x48 --stats " + stats + " " +
+                flags);
+    EXPECT_EQ(r.code, 0) << r.err;
+    return nlohmann::json::parse(slurp(stats), nullptr, /*allow_exceptions=*/false);
+  }
+
+  // The node counts `info --json` reports for `source`.
+  nlohmann::json info_nodes(const std::string& source) const {
+    Run r = run("info '" + source + "' --json");
+    EXPECT_EQ(r.code, 0) << r.err;
+    return nlohmann::json::parse(r.out, nullptr, /*allow_exceptions=*/false)["nodes"];
+  }
+
+  std::string scene_file() const {
+    return write("scene.json", R"({
+      "definitions": {"b": {"type": "box", "size": [1, 1, 1]}},
+      "root": [{"ref": "b"}],
+      "lights": [{"position": [3, -4, 5]}],
+      "views": {"front": {"eye": [2, -3, 1.5], "look": [0, 0, 0]}}
+    })");
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(Cli, MissingSceneFile) {
+  expect_refused("render /nonexistent/scene.json -o " + path("x.png"), "/nonexistent/scene.json");
+}
+
+TEST_F(Cli, MalformedJsonNamesLineAndColumn) {
+  std::string f = write("bad.json", "{\n  \"root\": [\n    {\"type\": \"box\",, }\n  ]\n}\n");
+  expect_refused("render " + f + " -o " + path("x.png"), "bad.json:3:");
+}
+
+TEST_F(Cli, UnknownDefinitionTypeOrReference) {
+  std::string t = write("t.json", R"({"root": [{"type": "teacup"}]})");
+  expect_refused("render " + t + " -o " + path("x.png"), "'teacup'");
+  std::string r = write("r.json", R"({"root": [{"ref": "nothing"}]})");
+  expect_refused("render " + r + " -o " + path("x.png"), "'nothing'");
+  expect_refused("info " + r, "'nothing'");
+}
+
+TEST_F(Cli, BadRenderFlags) {
+  // Each flag, and what its one line must name.
+  const std::pair<const char*, const char*> cases[] = {
+      {"--size 0x0", "--size"}, {"--size 64", "--size"},       {"--spp 0", "--spp"},
+      {"--spp lots", "--spp"},  {"--fov 0", "--fov"},          {"--fov 180", "--fov"},
+      {"--fov -5", "--fov"},    {"--view nowhere", "nowhere"}, {"--tiles 3/2", "--tiles"},
+      {"--tiles 1", "--tiles"}, {"--tiles -1/4", "--tiles"},   {"--eye 1,2", "--eye"},
+  };
+  std::string cmd = "render " + scene_file() + " -o " + path("x.png") + " ";
+  for (const auto& [flags, want] : cases) expect_refused(cmd + flags, want);
+}
+
+TEST_F(Cli, UnwritableOrUnsupportedOutput) {
+  std::string s = scene_file();
+  expect_refused("render " + s + " -o /nonexistent/dir/x.png", "/nonexistent/dir/x.png");
+  expect_refused("render " + s + " -o " + path("x.bmp"), "x.bmp");
+  EXPECT_FALSE(fs::exists("/nonexistent/dir/x.png"));
+}
+
+TEST_F(Cli, UnknownBuiltinOrCommand) {
+  expect_refused("render builtin:moon -o " + path("x.png"), "moon");
+  expect_refused("info 'builtin:city?size=99'", "size");
+  expect_refused("paint builtin:city", "subcommand");
+}
+
+TEST_F(Cli, GoodRendersReadBackWithTheRightSize) {
+  std::string s = scene_file();
+  for (const char* ext : {"png", "exr", "tif"}) {
+    std::string out = path(std::string("img.") + ext);
+    Run r = run("render " + s + " -o " + out + " --size 40x30 --threads 2");
+    ASSERT_EQ(r.code, 0) << r.err;
+    Image img = read_image(out);
+    EXPECT_EQ(img.width, 40) << ext;
+    EXPECT_EQ(img.height, 30) << ext;
+    float peak = 0;
+    for (float v : img.rgb) peak = std::max(peak, v);
+    EXPECT_GT(peak, 0.05f) << ext << ": the box is visible";
+  }
+}
+
+TEST_F(Cli, InfoReportsThePapersCityCounts) {
+  nlohmann::json n = info_nodes("builtin:city");
+  EXPECT_GE(n.value("terminal_instanced", 0ull), 38000u);
+  EXPECT_LT(n.value("terminal_stored", ~0ull), 600u);
+  n = info_nodes("builtin:city?size=8");
+  EXPECT_GE(n.value("terminal_instanced", 0ull), 1000000000u);
+  EXPECT_LT(n.value("terminal_stored", ~0ull), 600u);
+}
+
+TEST_F(Cli, RenderStatsHaveTheDesignKeys) {
+  nlohmann::json j = city_stats("");
+  ASSERT_TRUE(j.is_object());
+  EXPECT_TRUE(j["time_s"].is_number());
+  for (const char* k : {"primary", "shadow", "reflection", "refraction"})
+    EXPECT_TRUE(j["rays"][k].is_number_unsigned()) << k;
+  EXPECT_EQ(j["rays"]["primary"].get<uint64_t>(), 64u * 48u);
+  EXPECT_GT(j["box_tests"].get<uint64_t>(), 0u);
+  EXPECT_GT(j["nodes_visited"].get<uint64_t>(), 0u);
+  for (const char* k : {"hits", "misses", "evictions", "store_reads", "store_bytes", "expansions",
+                        "resident_bytes", "peak_bytes", "budget_bytes"})
+    EXPECT_TRUE(j["cache"][k].is_number_unsigned()) << k;
+  for (const char* k : {"stored", "terminal_stored", "terminal_instanced"})
+    EXPECT_TRUE(j["nodes"][k].is_number_unsigned()) << k;
+  EXPECT_GE(j["nodes"]["terminal_instanced"].get<uint64_t>(), 38000u);
+}
+
+TEST_F(Cli, RenderStatsReportResolutionClipping) {
+  nlohmann::json j = city_stats("--lod 2");
+  ASSERT_TRUE(j.is_object());
+  EXPECT_GT(j["clipped"].get<uint64_t>(), 0u);
+  EXPECT_EQ(j["image"]["lod_px"].get<double>(), 2.0);
+}
+
+TEST_F(Cli, ShardsWrittenByTheCliCombineToTheFullImage) {
+  // 64x64 is 2×2 tiles; shard I of 2 renders tiles I and I + 2.
+  std::string full = path("full.exr");
+  ASSERT_EQ(run("render builtin:city -o " + full + " --size 64x64").code, 0);
+  Image want = read_image(full);
+  Image got(64, 64);
+  for (int k = 0; k < 2; ++k) {
+    std::string part = path("part" + std::to_string(k) + ".exr");
+    Run r =
+        run("render builtin:city -o " + part + " --size 64x64 --tiles " + std::to_string(k) + "/2");
+    ASSERT_EQ(r.code, 0) << r.err;
+    Image img = read_image(part);
+    for (int y = 0; y < 64; ++y)
+      for (int x = 0; x < 64; ++x)
+        if (((y / 32) * 2 + x / 32) % 2 == k) got.set(x, y, img.get(x, y));
+  }
+  EXPECT_EQ(got.rgb, want.rgb);
+}
+
+}  // namespace
+}  // namespace boxwood
