@@ -10,6 +10,7 @@
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
+#include <numbers>
 
 #include "bench/race_embree.h"
 #include "core/graph_stats.h"
@@ -23,6 +24,17 @@ namespace {
 
 double since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// Processor time of the whole process (all threads), seconds: on a shared
+// machine it measures the work where wall time measures the neighbours too.
+double cpu_seconds() {
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  auto s = [](const timeval& t) {
+    return static_cast<double>(t.tv_sec) + static_cast<double>(t.tv_usec) * 1e-6;
+  };
+  return s(ru.ru_utime) + s(ru.ru_stime);
 }
 
 struct Contender {
@@ -71,12 +83,12 @@ Scene scene_of(std::shared_ptr<MemoryGraph> g, const GraphBuilder& b, const Plac
 }
 
 // Boxwood's import of a triangle soup: hierarchy, and sharing if asked.
-Scene import(const Triangles& tri, bool share, double* build_s, MeshStats* st) {
+Scene import(const Triangles& tri, const HierarchyOptions& h, double* build_s, MeshStats* st) {
   auto g = std::make_shared<MemoryGraph>();
   static const std::vector<Material> mats{Material{}};
   GraphBuilder b(*g, mats);
   MeshOptions o;
-  o.share = share;
+  o.hierarchy = h;
   auto t0 = std::chrono::steady_clock::now();
   Placed p = build_mesh(*g, b, as_mesh_file(tri), {}, 0, o, st, "triangles");
   *build_s = since(t0);
@@ -93,6 +105,8 @@ double agreement(const std::vector<float>& a, const std::vector<float>& b) {
   return 100.0 * static_cast<double>(same) / static_cast<double>(a.size());
 }
 
+// Every contender renders the view on each thread count; the first one
+// (Embree flat) is the yardstick for speed and for the picture's agreement.
 void race(const std::string& title, const View& view, std::vector<Contender>& cs, int w, int h,
           const std::vector<int>& threads, int repeats) {
   Camera cam = Camera::from_view(view, w, h);
@@ -101,46 +115,104 @@ void race(const std::string& title, const View& view, std::vector<Contender>& cs
               w, h, repeats, view.eye.x, view.eye.y, view.eye.z, view.look.x, view.look.y,
               view.look.z, view.fov);
   std::printf(
-      "| engine | triangles | build s | memory MB | threads | Mrays/s | vs Embree flat | "
-      "hit pixels | agree %% | box tests/ray |\n");
-  std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
-  std::vector<float> reference;  // Embree flat's picture, for agreement
+      "| engine | triangles | build s | memory MB | threads | Mrays/s | ratio | "
+      "Mrays/CPU-s | ratio | hit pixels | agree %% | box tests/ray |\n");
+  std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   for (int th : threads) {
-    double embree_mrays = 0;
+    std::vector<float> reference;
+    double ref_mrays = 0, ref_cpu = 0;
     for (const Contender& c : cs) {
-      double best = kInfinity;
+      double best = kInfinity, best_cpu = kInfinity;
       std::vector<float> t;
       TraceCounters counters;
       for (int r = 0; r < repeats; ++r) {
+        double c0 = cpu_seconds();
         double s = c.embree ? c.embree->render(cam, w, h, th, &t)
                             : render_boxwood(*c.boxwood, cam, w, h, th, &t, &counters);
         best = std::min(best, s);
+        best_cpu = std::min(best_cpu, cpu_seconds() - c0);
       }
-      double mrays = static_cast<double>(w) * h / best / 1e6;
-      if (c.engine == "Embree flat") {
-        embree_mrays = mrays;
+      double rays = static_cast<double>(w) * h;
+      double mrays = rays / best / 1e6, cpu = rays / best_cpu / 1e6;
+      if (reference.empty()) {
         reference = t;
+        ref_mrays = mrays;
+        ref_cpu = cpu;
       }
       size_t hits = 0;
       for (float v : t) hits += v < std::numeric_limits<float>::infinity();
       char tests[32] = "-";
       if (c.boxwood)
         std::snprintf(tests, sizeof tests, "%.1f",
-                      static_cast<double>(counters.box_tests[0]) / (static_cast<double>(w) * h));
+                      static_cast<double>(counters.box_tests[0]) / rays);
       std::printf(
-          "| %s | %llu | %.2f | %.1f | %d | %.2f | %s | %zu | %.3f | %s |\n", c.engine.c_str(),
-          static_cast<unsigned long long>(c.triangles), c.build_s, c.bytes / 1048576.0, th, mrays,
-          embree_mrays > 0 ? (std::to_string(mrays / embree_mrays).substr(0, 5) + "×").c_str()
-                           : "-",
-          hits, reference.empty() ? 100.0 : agreement(reference, t), tests);
+          "| %s | %llu | %.2f | %.1f | %d | %.2f | %.3f | %.2f | %.3f | %zu | %.3f | %s |\n",
+          c.engine.c_str(), static_cast<unsigned long long>(c.triangles), c.build_s,
+          c.bytes / 1048576.0, th, mrays, mrays / ref_mrays, cpu, cpu / ref_cpu, hits,
+          agreement(reference, t), tests);
       std::fflush(stdout);
     }
   }
 }
 
-void cost_line(const std::string& what, const Scene& s) {
-  std::printf("- %s: expected box tests per ray through the root (cost model) %.1f\n", what.c_str(),
-              expected_box_tests(*s.nodes, s.root));
+// The cost model's box tests per ray, for lines through the root box and for
+// lines through a sphere about `centre` holding every root compared (radius
+// `radius`): only the second compares hierarchies whose roots differ.
+void cost_line(const std::string& what, const Scene& s, Vec3 centre, double radius) {
+  std::printf(
+      "- %s: expected box tests per ray (cost model) %.1f through the root box, "
+      "%.2f through the sphere of radius %.3g about (%.3g, %.3g, %.3g)\n",
+      what.c_str(), expected_box_tests(*s.nodes, s.root),
+      expected_box_tests(*s.nodes, s.root, 4 * std::numbers::pi * radius * radius), radius,
+      centre.x, centre.y, centre.z);
+}
+
+// The radius of a sphere about `c` that holds the scene's root box.
+double holding_radius(const Scene& s, Vec3 c) {
+  return length(s.root.to_child.inverse()->point({}) - c) + length(s.root.child_half);
+}
+
+// Boxwood alone on the asteroid, one hierarchy option at a time: the cost
+// model's box tests per line through one sphere (2·the largest vertex
+// distance, holding every root), the box tests primary rays make, the speed.
+void sweep(int levels, int w, int h, int repeats) {
+  Triangles tri = asteroid(levels, 1);
+  double radius = 0;
+  for (Vec3 p : tri.v) radius = std::max(radius, 2 * length(p));
+  View view{"asteroid", {0.4, -3.6, 1.1}, {0, 0, 0}, {0, 0, 1}, 40};
+  Camera cam = Camera::from_view(view, w, h);
+  std::printf("\n### Hierarchy options: asteroid, %zu triangles, %dx%d primary rays, 1 thread\n\n",
+              tri.f.size(), w, h);
+  std::printf(
+      "| boxes | branching | build s | memory MB | depth | expected box tests per line "
+      "(sphere r = %.2f) | box tests per primary ray | Mrays/CPU-s |\n",
+      radius);
+  std::printf("|---|---:|---:|---:|---:|---:|---:|---:|\n");
+  for (bool oriented : {true, false}) {
+    for (int branching : {2, 4, 8, 16}) {
+      HierarchyOptions o;
+      o.oriented = oriented;
+      o.branching = branching;
+      double build = 0;
+      MeshStats st;
+      Scene s = import(tri, o, &build, &st);
+      double best_cpu = kInfinity;
+      std::vector<float> t;
+      TraceCounters c;
+      for (int r = 0; r < repeats; ++r) {
+        double c0 = cpu_seconds();
+        render_boxwood(s, cam, w, h, 1, &t, &c);
+        best_cpu = std::min(best_cpu, cpu_seconds() - c0);
+      }
+      double rays = static_cast<double>(w) * h;
+      std::printf("| %s | %d | %.2f | %.1f | %d | %.2f | %.1f | %.3f |\n",
+                  oriented ? "oriented" : "axis-aligned", branching, build,
+                  static_cast<double>(s.counts.bytes) / 1048576.0, s.counts.depth,
+                  expected_box_tests(*s.nodes, s.root, 4 * std::numbers::pi * radius * radius),
+                  static_cast<double>(c.box_tests[0]) / rays, rays / best_cpu / 1e6);
+      std::fflush(stdout);
+    }
+  }
 }
 
 int run(int argc, char** argv) {
@@ -155,27 +227,43 @@ int run(int argc, char** argv) {
   app.add_option("--threads", threads, "Thread counts")->delimiter(',');
   app.add_option("--repeats", repeats, "Renders per measurement (best is kept)")
       ->check(CLI::Range(1, 20));
+  bool only_sweep = false;
+  app.add_flag("--sweep", only_sweep, "Only Boxwood's hierarchy options on the asteroid");
   CLI11_PARSE(app, argc, argv);
   int w = 0, h = 0;
   if (std::sscanf(size.c_str(), "%dx%d", &w, &h) != 2 || w < 1 || h < 1 || w > 8192 || h > 8192)
     throw std::invalid_argument("--size must be WxH");
+  if (only_sweep) {
+    sweep(levels, w, h, repeats);
+    return 0;
+  }
 
   // The large single mesh.
   {
     Triangles tri = asteroid(levels, 1);
     double bw_build = 0;
     MeshStats st;
-    Scene bw = import(tri, true, &bw_build, &st);
+    Scene bw = import(tri, {}, &bw_build, &st);
     auto em = EmbreeScene::flat(tri);
     uint64_t n = tri.f.size();
+    double aa_build = 0;
+    MeshStats aa_st;
+    HierarchyOptions aligned;
+    aligned.oriented = false;
+    Scene aa = import(tri, aligned, &aa_build, &aa_st);
     std::vector<Contender> cs{
+        {"Embree flat", em->build_s(), static_cast<double>(em->bytes()), n, nullptr, em.get()},
         {"Boxwood", bw_build, static_cast<double>(bw.counts.bytes), n, &bw, nullptr},
-        {"Embree flat", em->build_s(), static_cast<double>(em->bytes()), n, nullptr, em.get()}};
+        {"Boxwood, axis-aligned boxes", aa_build, static_cast<double>(aa.counts.bytes), n, &aa,
+         nullptr}};
     View v{"asteroid", {0.4, -3.6, 1.1}, {0, 0, 0}, {0, 0, 1}, 40};
     race("Large single mesh: asteroid, " + std::to_string(n) + " triangles", v, cs, w, h, threads,
          repeats);
     std::printf("\n");
-    cost_line("Boxwood asteroid", bw);
+    Vec3 c{};
+    double r = std::max(holding_radius(bw, c), holding_radius(aa, c));
+    cost_line("Boxwood asteroid", bw, c, r);
+    cost_line("Boxwood asteroid, axis-aligned boxes", aa, c, r);
     std::printf("- Boxwood asteroid: %llu nodes stored, depth %d\n",
                 static_cast<unsigned long long>(bw.counts.stored), bw.counts.depth);
   }
@@ -190,18 +278,18 @@ int run(int argc, char** argv) {
     uint64_t n = tri.f.size();
     double imp_build = 0;
     MeshStats st;
-    Scene imported = import(tri, true, &imp_build, &st);
+    Scene imported = import(tri, {}, &imp_build, &st);
     auto flat = EmbreeScene::flat(tri);
     auto two = EmbreeScene::instanced(inst);
     std::vector<Contender> cs{
-        {"Boxwood city graph", native_build, static_cast<double>(native.counts.bytes),
-         native.counts.terminal_instanced, &native, nullptr},
-        {"Boxwood from triangles", imp_build, static_cast<double>(imported.counts.bytes), n,
-         &imported, nullptr},
         {"Embree flat", flat->build_s(), static_cast<double>(flat->bytes()), n, nullptr,
          flat.get()},
         {"Embree instances", two->build_s(), static_cast<double>(two->bytes()), n, nullptr,
-         two.get()}};
+         two.get()},
+        {"Boxwood city graph", native_build, static_cast<double>(native.counts.bytes),
+         native.counts.terminal_instanced, &native, nullptr},
+        {"Boxwood from triangles", imp_build, static_cast<double>(imported.counts.bytes), n,
+         &imported, nullptr}};
     View v = native.views.front();
     for (const View& x : native.views)
       if (x.name == (city > 0 ? "overview" : "default")) v = x;
@@ -223,12 +311,17 @@ int run(int argc, char** argv) {
         static_cast<unsigned long long>(st.pieces), static_cast<unsigned long long>(st.copies),
         static_cast<unsigned long long>(st.merged),
         static_cast<unsigned long long>(imported.counts.stored));
-    cost_line("Boxwood city graph", native);
-    cost_line("Boxwood from triangles", imported);
+    Vec3 lo, hi;
+    scene_bounds(native, &lo, &hi);
+    Vec3 c = (lo + hi) / 2;
+    double r = std::max(holding_radius(native, c), holding_radius(imported, c));
+    cost_line("Boxwood city graph", native, c, r);
+    cost_line("Boxwood from triangles", imported, c, r);
   }
   rusage ru{};
   getrusage(RUSAGE_SELF, &ru);
-  std::printf("- peak resident memory of the whole run: %.0f MB\n", static_cast<double>(ru.ru_maxrss) / 1024.0);
+  std::printf("- peak resident memory of the whole run: %.0f MB\n",
+              static_cast<double>(ru.ru_maxrss) / 1024.0);
   return 0;
 }
 

@@ -7,10 +7,10 @@
 
 namespace boxwood::race {
 
-void Triangles::add(Vec3 a, Vec3 b, Vec3 c) {
-  uint32_t n = static_cast<uint32_t>(v.size());
-  v.insert(v.end(), {a, b, c});
-  f.push_back({n, n + 1, n + 2});
+void add_triangle(Triangles* t, Vec3 a, Vec3 b, Vec3 c) {
+  uint32_t n = static_cast<uint32_t>(t->v.size());
+  t->v.insert(t->v.end(), {a, b, c});
+  t->f.push_back({n, n + 1, n + 2});
 }
 
 namespace {
@@ -51,8 +51,8 @@ void terminal_triangles(const Node& n, const Affine& local_to_out, Triangles* ou
     const int faces[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
                              {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
     for (const auto& q : faces) {
-      out->add(corner(q[0]), corner(q[1]), corner(q[2]));
-      out->add(corner(q[0]), corner(q[2]), corner(q[3]));
+      add_triangle(out, corner(q[0]), corner(q[1]), corner(q[2]));
+      add_triangle(out, corner(q[0]), corner(q[2]), corner(q[3]));
     }
     return;
   }
@@ -82,7 +82,7 @@ void terminal_triangles(const Node& n, const Affine& local_to_out, Triangles* ou
     p[kv] = q[1];
     pts.push_back(local_to_out.point(p));
   }
-  for (size_t i = 1; i + 1 < pts.size(); ++i) out->add(pts[0], pts[i], pts[i + 1]);
+  for (size_t i = 1; i + 1 < pts.size(); ++i) add_triangle(out, pts[0], pts[i], pts[i + 1]);
 }
 
 struct Cutter {
@@ -133,34 +133,7 @@ struct Cutter {
 }  // namespace
 
 Triangles asteroid(int levels, uint64_t seed) {
-  const double g = (1 + std::sqrt(5.0)) / 2;
-  Triangles m;
-  m.v = {{-1, g, 0},  {1, g, 0},  {-1, -g, 0}, {1, -g, 0}, {0, -1, g},  {0, 1, g},
-         {0, -1, -g}, {0, 1, -g}, {g, 0, -1},  {g, 0, 1},  {-g, 0, -1}, {-g, 0, 1}};
-  m.f = {{0, 11, 5},  {0, 5, 1},  {0, 1, 7},  {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
-         {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
-         {3, 8, 9},   {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
-  for (Vec3& p : m.v) p = normalize(p);
-  for (int l = 0; l < levels; ++l) {
-    std::unordered_map<uint64_t, uint32_t> mid;
-    mid.reserve(m.f.size() * 2);
-    auto middle = [&](uint32_t a, uint32_t b) {
-      uint64_t key = (static_cast<uint64_t>(std::min(a, b)) << 32) | std::max(a, b);
-      auto [it, fresh] = mid.try_emplace(key, static_cast<uint32_t>(m.v.size()));
-      if (fresh) m.v.push_back(normalize(m.v[a] + m.v[b]));
-      return it->second;
-    };
-    std::vector<std::array<uint32_t, 3>> next;
-    next.reserve(m.f.size() * 4);
-    for (auto [a, b, c] : m.f) {
-      uint32_t ab = middle(a, b), bc = middle(b, c), ca = middle(c, a);
-      next.push_back({a, ab, ca});
-      next.push_back({b, bc, ab});
-      next.push_back({c, ca, bc});
-      next.push_back({ab, bc, ca});
-    }
-    m.f = std::move(next);
-  }
+  Triangles m = icosphere(levels);
   for (Vec3& p : m.v) {
     double r = 1, amp = 0.18, freq = 1.5;
     for (int o = 0; o < 8; ++o, amp *= 0.5, freq *= 2)

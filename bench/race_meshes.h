@@ -7,15 +7,13 @@
 #include <vector>
 
 #include "core/scene.h"
+#include "scenes/src/icosphere.h"
 #include "scenes/src/mesh.h"
 
 namespace boxwood::race {
 
-struct Triangles {
-  std::vector<Vec3> v;
-  std::vector<std::array<uint32_t, 3>> f;
-  void add(Vec3 a, Vec3 b, Vec3 c);
-};
+using Triangles = TriangleMesh;
+void add_triangle(Triangles* t, Vec3 a, Vec3 b, Vec3 c);
 
 // An asteroid: an icosahedron subdivided `levels` times (20·4^levels
 // triangles), its vertices pushed out by fractal noise. Welded, closed.

@@ -64,13 +64,7 @@ figure() {  # NAME TITLE
   echo
   echo "Produced by \`bash bench/run_foundation.sh\` on $(date -u '+%Y-%m-%d %H:%M UTC'), commit $commit."
   echo
-  echo "| machine | |"
-  echo "| --- | --- |"
-  echo "| \`nproc\` | $(nproc) |"
-  echo "| CPU (\`lscpu\`) | $(lscpu | sed -n 's/^Model name: *//p' | head -1) |"
-  echo "| RAM | $(awk '/MemTotal/ {printf "%.1f GiB", $2 / 1048576}' /proc/meminfo) |"
-  echo "| OS | $(. /etc/os-release && echo "$PRETTY_NAME"), $(uname -r) |"
-  echo "| load average before the run | $load |"
+  LOAD=$load bash bench/machine.sh
   echo
   echo "The machine is shared with other jobs and noisy: absolute times move from run to run."
   echo "Every time is the best of $REPEATS render(s); compare ratios within one table (one run),"
@@ -80,7 +74,9 @@ figure() {  # NAME TITLE
   figure throughput "Primary-ray throughput"
   echo "Primary-only is the rate of the search alone (one ray per pixel, no secondary rays);"
   echo "full shading adds the scene's shadow and reflection rays. The 2-thread row's speedup is"
-  echo "the 2/1 ratio, measured in the same run with the thread counts interleaved."
+  echo "the 2/1 ratio, measured in the same run with the thread counts interleaved. \"Cores busy\""
+  echo "is CPU time over wall time: when it is well under the thread count, other jobs held the"
+  echo "cores and the speedup says more about the machine's load than about the renderer."
   echo
   figure spp "Samples per pixel"
   echo "RMSE is against the 64-spp image (linear RGB, all channels): the cost of antialiasing."
@@ -104,15 +100,5 @@ figure() {  # NAME TITLE
 } >"$work/section.md"
 
 # Replace our section (from its heading to the next '## ' heading) or append it.
-if [ ! -f "$DOC" ]; then
-  printf '# Benchmarks\n\nMeasured figures of Boxwood, each with the command that produced it.\n\n' >"$DOC"
-fi
-awk -v heading="$HEADING" -v section="$work/section.md" '
-  function emit() { while ((getline line < section) > 0) print line; done = 1 }
-  $0 == heading { emit(); skipping = 1; next }
-  skipping && /^## / { skipping = 0 }
-  !skipping { print; last = $0 }
-  END { if (!done) { if (last != "") print ""; emit() } }
-' "$DOC" >"$work/doc.md"
-mv "$work/doc.md" "$DOC"
+bash bench/replace_section.sh "$DOC" "$HEADING" "$work/section.md"
 echo "run_foundation: wrote $DOC and docs/img/foundation_{throughput,spp,lod}.png" >&2

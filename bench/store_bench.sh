@@ -17,6 +17,7 @@ WORK=${WORK:-/tmp/boxwood_store_bench}
 BIG=${BIG:-5}      # the unique city of the memory bound: 4^BIG districts
 SWEEP=${SWEEP:-3}  # the unique city of the budget and zoom sweeps
 REPEATS=${REPEATS:-3}
+RAY_REPEATS=${RAY_REPEATS:-7}  # the per-ray timings are short: more repeats
 THREADS=${THREADS:-2}
 DOC=${DOC:-docs/BENCHMARKS.md}
 HEADING='## Store and working set (issue 3)'
@@ -48,10 +49,10 @@ render_stats() {  # FIELDS ARGS...
   jq -r "[$fields] | @tsv" "$tmp/stats.json"
 }
 
-# The smallest of REPEATS runs of `render_stats '.time_s' ARGS...`.
+# The smallest of RAY_REPEATS runs of `render_stats '.time_s' ARGS...`.
 best_time() {
   local best=""
-  for ((r = 0; r < REPEATS; r++)); do
+  for ((r = 0; r < RAY_REPEATS; r++)); do
     t=$(render_stats '.time_s' "$@")
     best=$(awk -v a="$best" -v b="$t" 'BEGIN { print (a == "" || b < a) ? b : a }')
   done
@@ -140,6 +141,12 @@ for s in 0 1 2 3 4 5 6 7 8; do
   rays=$(jq '[.rays[]] | add' "$tmp/stats.json")
   log "city $s: $n terminals, $t s"
   echo "city $n $stored $(stat -c %s "$WORK/city$s.db") $rays $(awk -v t="$t" -v r="$rays" 'BEGIN { printf "%.3f", t / r * 1e6 }')" >>"$tmp/rays.dat"
+  # What the working set costs when everything hits: the same city held in memory.
+  if ((s % 4 == 0)); then
+    t=$(best_time "builtin:city?size=$s" "${ray_args[@]}" --view overview)
+    rays=$(jq '[.rays[]] | add' "$tmp/stats.json")
+    echo "city-in-memory $n $stored 0 $rays $(awk -v t="$t" -v r="$rays" 'BEGIN { printf "%.3f", t / r * 1e6 }')" >>"$tmp/rays.dat"
+  fi
 done
 gnuplot <<EOF
 set terminal pngcairo size 800,480 font ",10"
@@ -156,7 +163,7 @@ f(x) = a + b * log10(x)
 fit f(x) "< grep ^grid $tmp/rays.dat" using 2:6 via a, b
 plot "< grep ^grid $tmp/rays.dat" using 2:6 with points pt 7 title "nested grid (primary rays)", \
      f(x) with lines dt 2 title sprintf("fit: %.2f + %.3f log10(n)", a, b), \
-     "< grep ^city $tmp/rays.dat" using 2:6 with linespoints pt 5 title "city, overview (all rays)"
+     "< grep '^city ' $tmp/rays.dat" using 2:6 with linespoints pt 5 title "city store, overview (all rays)"
 EOF
 
 # ---- 3. Bytes read from the store per image against the zoom depth -----------------------
@@ -178,6 +185,7 @@ set output "docs/img/store_zoom.png"
 set xlabel "zoom depth z (field of view / 2^z)"
 set ylabel "bytes read from the store per image, MB"
 set logscale y
+set yrange [0.05:*]
 set grid
 plot "< grep '^0 ' $tmp/zoom.dat" using 2:(\$4 / 1048576) with linespoints title "--lod 0 (to the terminals)", \
      "< grep '^1 ' $tmp/zoom.dat" using 2:(\$4 / 1048576) with linespoints title "--lod 1 (resolution clipping)"
@@ -238,7 +246,10 @@ B='boxwood'
   echo "alone, is **$(awk -v k="$baseline" 'BEGIN { printf "%.1f", k / 1024 }') MB** of peak RSS (the shared libraries OpenImageIO pulls in and"
   echo "their static initialisation; a bare \`int main(){}\` linked with OpenImageIO measures the same),"
   echo "plus the image, SQLite's page caches (512 KiB per connection), thread stacks and heap slack."
-  echo "The stated bound is **150 MB**: peak RSS stays under 64 MB + 150 MB whatever the store's size."
+  echo "Measured overhead (peak RSS - 64 MB): at most **$(awk '{ o = $4 / 1024 - 64; if (o > m) m = o } END { printf "%.1f", m }' "$tmp/memory.dat") MB** above, the same for a 157 MB and a"
+  echo "2.5 GB store. The stated bound is **150 MB**: peak RSS stays under 64 MB + 150 MB whatever the"
+  echo "store's size. (\`boxwood\` runs with one malloc arena, \`server/main.cpp\`: with one arena per"
+  echo "thread the same 64 MB renders peaked near 230 MB.)"
   echo
   echo "### Hit rate and render time against the budget"
   echo
@@ -271,10 +282,10 @@ B='boxwood'
   echo "$B render \$WORK/cityS.db ${ray_args[*]} --view overview --threads $THREADS -o out.png --stats s.json"
   echo '```'
   echo
-  echo "| scene | instanced terminals | stored nodes | store file | rays | time per ray (best of $REPEATS) |"
+  echo "| scene | instanced terminals | stored nodes | store file | rays | time per ray (best of $RAY_REPEATS) |"
   echo "| --- | --- | --- | --- | --- | --- |"
   while read -r kind n stored size rays us; do
-    echo "| $kind | $n | $stored | $(awk -v s="$size" 'BEGIN { printf "%.0f KB", s / 1024 }') | $rays | $us us |"
+    echo "| $kind | $n | $stored | $(awk -v s="$size" 'BEGIN { printf (s > 0 ? "%.0f KB" : "-"), s / 1024 }') | $rays | $us us |"
   done <"$tmp/rays.dat"
   echo
   echo "![Time per ray against the number of instanced terminals](img/store_rays.png)"
@@ -282,6 +293,9 @@ B='boxwood'
   echo "The nested grid puts 10^K terminals in the same square from K+1 stored nodes: each level"
   echo "adds one box level to every ray's descent, so time per ray grows with log n, as the paper"
   echo "claims. The city's overview widens with its size (more of it, smaller, in the same image)."
+  echo "The \`city-in-memory\` rows render \`builtin:city?size=S\` itself: the difference is what the"
+  echo "working set's hit path (a shard lock, an LRU touch, a reference count) costs per ray when"
+  echo "every node is resident."
   echo
   echo "### Bytes read from the store per image against the zoom depth"
   echo

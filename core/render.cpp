@@ -72,7 +72,8 @@ RenderResult render(const Scene& scene, const View& view, const RenderSettings& 
   int tiles_y = (s.height + kTileSize - 1) / kTileSize;
   const int64_t pixels = int64_t{s.width} * s.height, per_unit = kTileSize * kTileSize;
   const int64_t step = scatter_step(pixels);
-  int tiles = s.scattered ? static_cast<int>((pixels + per_unit - 1) / per_unit) : tiles_x * tiles_y;
+  int tiles =
+      s.scattered ? static_cast<int>((pixels + per_unit - 1) / per_unit) : tiles_x * tiles_y;
   std::vector<TraceCounters> per_tile(static_cast<size_t>(tiles));
   RenderResult result;
   result.image = Image(s.width, s.height);

@@ -14,6 +14,6 @@ find_package(TinyGLTF CONFIG REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 target_sources(boxwood_scenes PRIVATE src/mesh.cpp src/mesh_obj.cpp src/mesh_gltf.cpp
   src/mesh_faces.cpp src/mesh_build.cpp src/mesh_definition.cpp src/principal_axes.cpp
-  src/auto_hierarchy.cpp src/auto_share.cpp)
+  src/auto_hierarchy.cpp src/auto_share.cpp src/icosphere.cpp)
 target_link_libraries(boxwood_scenes PRIVATE tinyobjloader::tinyobjloader_double TinyGLTF::TinyGLTF
   PkgConfig::STB)

@@ -1,5 +1,7 @@
 #include "server/bench_ladder.h"
 
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -8,18 +10,32 @@
 
 namespace boxwood {
 
+namespace {
+
+double process_cpu_seconds() {
+  rusage u{};
+  ::getrusage(RUSAGE_SELF, &u);
+  auto sec = [](const timeval& t) {
+    return static_cast<double>(t.tv_sec) + static_cast<double>(t.tv_usec) * 1e-6;
+  };
+  return sec(u.ru_utime) + sec(u.ru_stime);
+}
+
+}  // namespace
+
 void BestOf::run(const std::function<RenderResult()>& render) {
+  double cpu0 = process_cpu_seconds();
   auto start = std::chrono::steady_clock::now();
   RenderResult r = render();
   double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (runs_ == 0) {
-    first_ = std::move(r);
+  double cpu = process_cpu_seconds() - cpu0;
+  if (runs_ > 0 && (r.image.width != first_.image.width || r.image.height != first_.image.height ||
+                    r.image.rgb != first_.image.rgb))
+    throw std::runtime_error("two renders of the same setting gave different images");
+  if (runs_ == 0) first_ = std::move(r);
+  if (runs_ == 0 || s < best_s_) {
     best_s_ = s;
-  } else {
-    if (r.image.width != first_.image.width || r.image.height != first_.image.height ||
-        r.image.rgb != first_.image.rgb)
-      throw std::runtime_error("two renders of the same setting gave different images");
-    best_s_ = std::min(best_s_, s);
+    best_cpu_s_ = cpu;
   }
   ++runs_;
 }

@@ -21,11 +21,15 @@ class BestOf {
   // image differs from the first run's.
   void run(const std::function<RenderResult()>& render);
   double seconds() const { return best_s_; }
+  // The CPU time of the process (every thread) during the fastest run: over
+  // seconds(), how many cores the render kept busy. Fewer than its threads
+  // means they waited for cores other jobs held.
+  double cpu_seconds() const { return best_cpu_s_; }
   int runs() const { return runs_; }
   const RenderResult& first() const { return first_; }
 
  private:
-  double best_s_ = 0;
+  double best_s_ = 0, best_cpu_s_ = 0;
   int runs_ = 0;
   RenderResult first_;
 };

@@ -94,20 +94,24 @@ Report throughput_report(const BenchTarget& t, const std::vector<int>& threads) 
                      {"primary-only time (s)", "primary_s", 3},
                      {"primary-only Mrays/s", "primary_mrays_s", 3},
                      {"primary-only speedup", "primary_speedup", 2},
+                     {"primary-only cores busy", "primary_cores", 2},
                      {"full-shading time (s)", "full_s", 3},
                      {"full-shading Mrays/s (all rays)", "full_mrays_s", 3},
-                     {"full-shading speedup", "full_speedup", 2}};
+                     {"full-shading speedup", "full_speedup", 2},
+                     {"full-shading cores busy", "full_cores", 2}};
   for (size_t i = 0; i < threads.size(); ++i) {
     double ps = primary[i].seconds(), fs = full[i].seconds();
     r.table.add_row({static_cast<double>(threads[i]), ps,
-                     static_cast<double>(pc.rays[0]) / ps / 1e6, primary[0].seconds() / ps, fs,
+                     static_cast<double>(pc.rays[0]) / ps / 1e6, primary[0].seconds() / ps,
+                     primary[i].cpu_seconds() / ps, fs,
                      static_cast<double>(total(full[i].first().counters)) / fs / 1e6,
-                     full[0].seconds() / fs});
+                     full[0].seconds() / fs, full[i].cpu_seconds() / fs});
   }
   r.caption = target_line(t) + ", " + std::to_string(t.base.spp) + " spp, lod " +
               fmt("%g", t.base.lod_px) + "; time: " + best_of_text(t.repeats) +
               ", thread counts interleaved in each repeat; speedup against the first "
-              "row. Primary-only: the scene with every effect off (" +
+              "row; cores busy: CPU time of the process over wall time (below the thread count "
+              "when other jobs held the cores). Primary-only: the scene with every effect off (" +
               ray_breakdown(pc) + "); full shading: the scene's own effects (" +
               ray_breakdown(full[0].first().counters) + ").";
   r.plot.title = r.title;

@@ -26,7 +26,8 @@ int run_build(const BuildArgs& a) {
   const std::string builtin = "builtin:";
   bool is_builtin = a.source.rfind(builtin, 0) == 0;
   if (!is_builtin && is_sqlite_file(a.source))
-    throw std::invalid_argument(a.source + ": is a store already (build takes a scene file or builtin:NAME)");
+    throw std::invalid_argument(a.source +
+                                ": is a store already (build takes a scene file or builtin:NAME)");
   StoreWriteOptions o;
   o.cluster_target_bytes = static_cast<uint64_t>(a.cluster_kb * 1024);
   auto start = std::chrono::steady_clock::now();

@@ -66,8 +66,10 @@ BuildResult build_store(const std::string& dest, const std::function<Scene(Graph
     r.counts = scene.counts;
     sync_path(tmp, O_RDONLY, tmp + ": cannot sync");
     if (::stat(tmp.c_str(), &st) == 0) r.file_bytes = static_cast<uint64_t>(st.st_size);
-    if (::rename(tmp.c_str(), dest.c_str()) != 0) sys_fail(dest + ": cannot rename the new store into place");
-    sync_path(folder_of(dest), O_RDONLY | O_DIRECTORY, folder_of(dest) + ": cannot sync the folder");
+    if (::rename(tmp.c_str(), dest.c_str()) != 0)
+      sys_fail(dest + ": cannot rename the new store into place");
+    sync_path(folder_of(dest), O_RDONLY | O_DIRECTORY,
+              folder_of(dest) + ": cannot sync the folder");
     return r;
   } catch (...) {
     ::unlink(tmp.c_str());

@@ -18,8 +18,14 @@ constexpr uint64_t kMaxSlots = uint64_t{1} << kSlotBits;
 // Cluster ids stay below 2^47, so stored ids never set bit 63 (derived ids do).
 constexpr uint64_t kMaxClusterId = (uint64_t{1} << (63 - kSlotBits)) - 1;
 
-constexpr NodeId stored_id(uint64_t cluster, uint64_t slot) { return cluster << kSlotBits | slot; }
-constexpr uint64_t cluster_of(NodeId id) { return id >> kSlotBits; }
-constexpr uint32_t slot_of(NodeId id) { return static_cast<uint32_t>(id & (kMaxSlots - 1)); }
+constexpr NodeId stored_id(uint64_t cluster, uint64_t slot) {
+  return cluster << kSlotBits | slot;
+}
+constexpr uint64_t cluster_of(NodeId id) {
+  return id >> kSlotBits;
+}
+constexpr uint32_t slot_of(NodeId id) {
+  return static_cast<uint32_t>(id & (kMaxSlots - 1));
+}
 
 }  // namespace boxwood

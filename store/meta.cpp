@@ -17,7 +17,9 @@ struct BadValue : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-json vec(Vec3 v) { return {v.x, v.y, v.z}; }
+json vec(Vec3 v) {
+  return {v.x, v.y, v.z};
+}
 
 Vec3 vec(const json& j) {
   if (!j.is_array() || j.size() != 3) throw BadValue("expected [x, y, z]");
@@ -103,10 +105,13 @@ std::vector<View> views_from(const json& a) {
 }
 
 json counts_json(const NodeCounts& c) {
-  return {{"stored", c.stored},   {"terminal_stored", c.terminal_stored},
+  return {{"stored", c.stored},
+          {"terminal_stored", c.terminal_stored},
           {"terminal_instanced", c.terminal_instanced},
-          {"edges", c.edges},     {"bytes", c.bytes},
-          {"depth", c.depth},     {"merged", c.merged}};
+          {"edges", c.edges},
+          {"bytes", c.bytes},
+          {"depth", c.depth},
+          {"merged", c.merged}};
 }
 
 NodeCounts counts_from(const json& j) {
@@ -164,8 +169,9 @@ Scene scene_from_meta(const std::map<std::string, std::string>& rows, const std:
       throw StoreError(what + ": not a Boxwood store (meta.format is " + value("format") + ")");
     json version = parsed("format_version");
     if (version != kStoreFormatVersion)
-      throw StoreError(what + ": store format version " + version.dump() + ", but this build reads version " +
-                       std::to_string(kStoreFormatVersion) + " (rebuild the store)");
+      throw StoreError(what + ": store format version " + version.dump() +
+                       ", but this build reads version " + std::to_string(kStoreFormatVersion) +
+                       " (rebuild the store)");
     Scene s;
     s.name = parsed("name").get<std::string>();
     s.root = decode_root(value("root"), what + ": meta.root");

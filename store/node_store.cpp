@@ -31,8 +31,8 @@ uint64_t check_file(const std::string& path) {
   uint32_t page = uint32_t{h[16]} << 8 | h[17];
   if (page == 1) page = 65536;
   if (page < 512 || (page & (page - 1)) != 0)
-    throw StoreError(path + ": damaged (the SQLite header's page size is " +
-                     std::to_string(page) + ")");
+    throw StoreError(path + ": damaged (the SQLite header's page size is " + std::to_string(page) +
+                     ")");
   // The header's page count is valid when its "version-valid-for" matches
   // the change counter (SQLite's file format, section 1.3.7).
   uint32_t pages = be32(h + 28);
@@ -62,7 +62,8 @@ class NodeStore::Connection {
 
   // The cluster's blob and node count; false when there is no such cluster.
   bool read(uint64_t cluster, std::string* blob, int64_t* count) {
-    if (!select_) select_ = std::make_unique<Statement>(db_, "SELECT nodes, data FROM clusters WHERE id = ?");
+    if (!select_)
+      select_ = std::make_unique<Statement>(db_, "SELECT nodes, data FROM clusters WHERE id = ?");
     Statement& s = *select_;
     s.bind(1, static_cast<int64_t>(cluster));
     bool found = false;
@@ -122,7 +123,9 @@ void NodeStore::give_back(std::unique_ptr<Connection> c) {
   pool_.push_back(std::move(c));
 }
 
-BlockRef NodeStore::locate(NodeId id) const { return {cluster_of(id), slot_of(id)}; }
+BlockRef NodeStore::locate(NodeId id) const {
+  return {cluster_of(id), slot_of(id)};
+}
 
 Block NodeStore::load(uint64_t cluster) {
   std::string blob;

@@ -128,7 +128,9 @@ uint32_t id_seed(uint64_t cluster_id) {
 
 }  // namespace
 
-void encode_edge(const Edge& e, ByteWriter& out, IdRemap remap) { put_edge(out, e, remap); }
+void encode_edge(const Edge& e, ByteWriter& out, IdRemap remap) {
+  put_edge(out, e, remap);
+}
 
 Edge decode_edge(ByteReader& in) {
   Edge e;
@@ -146,7 +148,9 @@ Edge decode_edge(ByteReader& in) {
   return e;
 }
 
-void encode_node(const Node& n, ByteWriter& out, IdRemap remap) { put_node(out, n, remap); }
+void encode_node(const Node& n, ByteWriter& out, IdRemap remap) {
+  put_node(out, n, remap);
+}
 
 size_t encoded_size(const Node& n) {
   ByteCounter c;
@@ -189,8 +193,7 @@ Node decode_node(ByteReader& in) {
   return n;
 }
 
-std::string encode_cluster(uint64_t cluster_id, std::span<const Node* const> nodes,
-                           IdRemap remap) {
+std::string encode_cluster(uint64_t cluster_id, std::span<const Node* const> nodes, IdRemap remap) {
   if (nodes.empty() || nodes.size() > kMaxSlots)
     throw StoreError("a cluster holds 1 to 65536 nodes, not " + std::to_string(nodes.size()));
   ByteWriter out;

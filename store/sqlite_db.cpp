@@ -69,7 +69,9 @@ Statement::Statement(Database& db, const std::string& sql) : db_(db) {
     db.fail("preparing " + sql);
 }
 
-Statement::~Statement() { sqlite3_finalize(stmt_); }
+Statement::~Statement() {
+  sqlite3_finalize(stmt_);
+}
 
 Statement& Statement::bind(int index, int64_t v) {
   if (sqlite3_bind_int64(stmt_, index, v) != SQLITE_OK) db_.fail("binding");
@@ -101,7 +103,9 @@ void Statement::reset() {
   sqlite3_clear_bindings(stmt_);
 }
 
-int64_t Statement::column_int64(int col) const { return sqlite3_column_int64(stmt_, col); }
+int64_t Statement::column_int64(int col) const {
+  return sqlite3_column_int64(stmt_, col);
+}
 
 std::string_view Statement::column_blob(int col) const {
   const void* p = sqlite3_column_blob(stmt_, col);

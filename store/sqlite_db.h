@@ -59,5 +59,4 @@ class Statement {
   sqlite3_stmt* stmt_ = nullptr;
 };
 
-
 }  // namespace boxwood

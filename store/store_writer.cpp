@@ -8,9 +8,9 @@
 
 namespace boxwood {
 
-StoreWriter::StoreWriter(const std::string& path, StoreWriteOptions o)
-    : path_(path), options_(o) {
-  if (options_.cluster_target_bytes == 0) throw StoreError(path + ": the cluster target must be > 0");
+StoreWriter::StoreWriter(const std::string& path, StoreWriteOptions o) : path_(path), options_(o) {
+  if (options_.cluster_target_bytes == 0)
+    throw StoreError(path + ": the cluster target must be > 0");
   db_ = std::make_unique<Database>(path, OpenMode::Create);
   // The file is a temporary one, renamed into place only when complete, so
   // neither a journal nor syncs on the way would protect anything.
@@ -21,7 +21,8 @@ StoreWriter::StoreWriter(const std::string& path, StoreWriteOptions o)
   db_->exec(
       "CREATE TABLE meta(key TEXT PRIMARY KEY, value BLOB NOT NULL) WITHOUT ROWID;"
       "CREATE TABLE clusters(id INTEGER PRIMARY KEY, nodes INTEGER NOT NULL, data BLOB NOT NULL);");
-  insert_ = std::make_unique<Statement>(*db_, "INSERT INTO clusters(id, nodes, data) VALUES(?, ?, ?)");
+  insert_ =
+      std::make_unique<Statement>(*db_, "INSERT INTO clusters(id, nodes, data) VALUES(?, ?, ?)");
   layout_.cluster_target_bytes = options_.cluster_target_bytes;
 }
 
@@ -38,7 +39,8 @@ void StoreWriter::tally(const Node& n, NodeId id) {
       throw StoreError(path_ + ": node " + std::to_string(id) + " refers to node " +
                        std::to_string(e.child) + ", which was not built before it");
     const Tally& c = tallies_[e.child];
-    t.terminals = t.terminals + c.terminals < t.terminals ? ~uint64_t{0} : t.terminals + c.terminals;
+    t.terminals =
+        t.terminals + c.terminals < t.terminals ? ~uint64_t{0} : t.terminals + c.terminals;
     t.depth = std::max(t.depth, c.depth + 1);
   }
   tallies_[id] = t;

@@ -22,7 +22,8 @@ uint64_t mix(uint64_t z) {
 }  // namespace
 
 size_t WorkingSet::KeyHash::operator()(const Key& k) const {
-  return static_cast<size_t>(mix(k.value ^ (static_cast<uint64_t>(k.space) * 0x9E3779B97F4A7C15ull)));
+  return static_cast<size_t>(
+      mix(k.value ^ (static_cast<uint64_t>(k.space) * 0x9E3779B97F4A7C15ull)));
 }
 
 WorkingSet::WorkingSet(std::shared_ptr<BlockLoader> loader, WorkingSetOptions o)
@@ -39,7 +40,8 @@ WorkingSet::WorkingSet(std::shared_ptr<NodeSource> nodes, WorkingSetOptions o)
 WorkingSet::~WorkingSet() = default;
 
 uint64_t WorkingSet::block_bytes(const Block& b) {
-  uint64_t bytes = sizeof(Block) + kBookkeepingBytes + (b.nodes.capacity() - b.nodes.size()) * sizeof(Node);
+  uint64_t bytes =
+      sizeof(Block) + kBookkeepingBytes + (b.nodes.capacity() - b.nodes.size()) * sizeof(Node);
   for (const Node& n : b.nodes) bytes += node_bytes(n);
   return bytes;
 }

@@ -86,7 +86,7 @@ class WorkingSet final : public NodeSource {
     std::mutex mutex;
     std::condition_variable loaded;
     std::unordered_map<Key, Entry, KeyHash> entries;  // nodes stay put: Entry* are stable
-    std::list<Entry*> lru;  // loaded blocks, most recently used first
+    std::list<Entry*> lru;                            // loaded blocks, most recently used first
     uint64_t hits = 0, misses = 0, evictions = 0;
     uint64_t store_reads = 0, store_bytes = 0, expansions = 0;
   };

@@ -6,52 +6,21 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <map>
 #include <string>
 #include <vector>
 
+#include "scenes/src/icosphere.h"
 #include "scenes/src/scene_json.h"
 #include "tests/support.h"
 
 namespace boxwood::test {
 
-struct TriMesh {
-  std::vector<Vec3> v;
-  std::vector<std::array<uint32_t, 3>> f;  // counter-clockwise seen from outside
-};
+using TriMesh = TriangleMesh;
 
-// An icosahedron subdivided `levels` times onto the unit sphere, each vertex
-// then moved radially by up to ±noise: a closed, irregular mesh.
+// The unit icosphere with each vertex moved radially by up to ±noise: a
+// closed, irregular mesh.
 inline TriMesh icosphere(int levels, double noise, uint64_t seed) {
-  const double t = (1 + std::sqrt(5.0)) / 2;
-  TriMesh m;
-  m.v = {{-1, t, 0},  {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t},  {0, 1, t},
-         {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
-  m.f = {{0, 11, 5},  {0, 5, 1},  {0, 1, 7},  {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
-         {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
-         {3, 8, 9},   {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
-  for (Vec3& p : m.v) p = normalize(p);
-  for (int l = 0; l < levels; ++l) {
-    std::map<std::pair<uint32_t, uint32_t>, uint32_t> mid;
-    auto middle = [&](uint32_t a, uint32_t b) {
-      auto key = std::minmax(a, b);
-      auto [it, fresh] = mid.try_emplace({key.first, key.second}, 0);
-      if (fresh) {
-        it->second = static_cast<uint32_t>(m.v.size());
-        m.v.push_back(normalize(m.v[a] + m.v[b]));
-      }
-      return it->second;
-    };
-    std::vector<std::array<uint32_t, 3>> next;
-    for (auto [a, b, c] : m.f) {
-      uint32_t ab = middle(a, b), bc = middle(b, c), ca = middle(c, a);
-      next.push_back({a, ab, ca});
-      next.push_back({b, bc, ab});
-      next.push_back({c, ca, bc});
-      next.push_back({ab, bc, ca});
-    }
-    m.f = std::move(next);
-  }
+  TriMesh m = boxwood::icosphere(levels);
   Rng rng(seed);
   for (Vec3& p : m.v) p = p * (1 + rng.uniform(-noise, noise));
   return m;
@@ -84,11 +53,16 @@ inline double triangle_t(const Ray& r, Vec3 a, Vec3 b, Vec3 c) {
   return u >= 0 && v >= 0 && u + v <= 1 && t > 0 ? t : kInfinity;
 }
 
-inline std::string obj_text(const TriMesh& m) {
+// The mesh as OBJ text; `decimals` < 0 writes every coordinate exactly.
+inline std::string obj_text(const TriMesh& m, int decimals = -1) {
   std::string s;
   char line[160];
   for (Vec3 p : m.v) {
-    std::snprintf(line, sizeof line, "v %.17g %.17g %.17g\n", p.x, p.y, p.z);
+    if (decimals < 0)
+      std::snprintf(line, sizeof line, "v %.17g %.17g %.17g\n", p.x, p.y, p.z);
+    else
+      std::snprintf(line, sizeof line, "v %.*f %.*f %.*f\n", decimals, p.x, decimals, p.y, decimals,
+                    p.z);
     s += line;
   }
   for (auto f : m.f) {

@@ -164,6 +164,7 @@ TEST(BenchReports, LaddersAndThroughputOnATinyCity) {
   ASSERT_EQ(tp.table.rows.size(), 2u);
   EXPECT_EQ(tp.table.rows[0][tp.table.column("primary_speedup")], 1);
   EXPECT_GT(tp.table.rows[1][tp.table.column("primary_mrays_s")], 0);
+  EXPECT_GT(tp.table.rows[1][tp.table.column("full_cores")], 0);
   // Primary-only traces exactly one ray per pixel; the city's full shading more.
   EXPECT_NE(tp.caption.find("(768 rays: 768 primary)"), std::string::npos) << tp.caption;
 }

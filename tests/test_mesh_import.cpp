@@ -185,7 +185,9 @@ TEST(MeshObj, LargeFileIsReadWhole) {
     for (auto f : m.f) best = std::min(best, test::triangle_t(r, m.v[f[0]], m.v[f[1]], m.v[f[2]]));
     Hit h = t.nearest(RayType::Primary, r, 0, kInfinity, {});
     ASSERT_EQ(h.found(), best < kInfinity) << i;
-    if (h.found()) EXPECT_NEAR(h.t, best, 1e-9 * best);
+    if (h.found()) {
+      EXPECT_NEAR(h.t, best, 1e-9 * best);
+    }
     hits += h.found();
   }
   EXPECT_GT(hits, 60);

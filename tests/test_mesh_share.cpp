@@ -104,16 +104,7 @@ TEST(MeshShare, ManyTurnedAndMovedCopiesInOneObjAreStoredOnce) {
 
 TEST(MeshShare, CopiesRoundedToSixDecimalsStillMatchWithinTheTolerance) {
   TriMesh m = copies_of(test::icosphere(1, 0.25, 5), 10, false, 4);
-  std::string obj;
-  char line[128];
-  for (Vec3 p : m.v) {
-    std::snprintf(line, sizeof line, "v %.6f %.6f %.6f\n", p.x, p.y, p.z);
-    obj += line;
-  }
-  for (auto f : m.f) {
-    std::snprintf(line, sizeof line, "f %u %u %u\n", f[0] + 1, f[1] + 1, f[2] + 1);
-    obj += line;
-  }
+  std::string obj = test::obj_text(m, 6);
   write_file("rounded.obj", obj);
   EXPECT_EQ(mesh_scene(R"("file": "rounded.obj")").counts.terminal_stored, 80u);
   // A tolerance below the rounding keeps them apart.

@@ -194,5 +194,44 @@ TEST(MeshWatertight, SpawnedRaysNeverMeetTheirOwnTriangleAgain) {
   EXPECT_EQ(rehit, 0);
 }
 
+// The same through a deep hierarchy and large coordinates: rays leaving a
+// convex mesh on the side they arrived from meet nothing at all, with only
+// the offset keeping them clear (no exclusion by identity).
+TEST(MeshWatertight, RaysLeavingAConvexMeshMeetNothing) {
+  TriMesh m = ellipsoid_far_from_its_origin();
+  write_file("ellipsoid3.obj", test::obj_text(m));
+  const char* placement = R"([{"rotate": {"axis": [0, 1, 1], "degrees": 20}},
+                              {"translate": [3e3, 0, -1e3]}])";
+  Scene s = mesh_scene(R"("file": "ellipsoid3.obj")", placement);
+  Vec3 lo, hi;
+  scene_bounds(s, &lo, &hi);
+  Vec3 c = (lo + hi) / 2;
+  double r = length(hi - lo);
+  TraceCounters counters;
+  Tracer tracer(s, counters);
+  Rng rng(77);
+  int hits = 0, spawned = 0, rehit = 0;
+  for (int i = 0; i < 1000; ++i) {
+    Ray ray{c + rng.unit_vector() * (2 * r), {}};
+    ray.d = normalize(c + rng.unit_vector() * (0.1 * r) - ray.o);
+    Hit h = tracer.nearest(RayType::Primary, ray, 0, kInfinity, {});
+    if (!h.found()) continue;
+    ++hits;
+    Vec3 p = ray.at(h.t);
+    Vec3 out = dot(ray.d, h.geom_normal) < 0 ? h.geom_normal : -h.geom_normal;
+    double off = spawn_offset(ray.o, p);
+    for (int j = 0; j < 50; ++j) {
+      Vec3 w = rng.unit_vector();
+      if (dot(w, out) < 0) w = -w;
+      ++spawned;
+      if (tracer.nearest(RayType::Reflection, {p + out * off, w}, 0, kInfinity, {}).found())
+        ++rehit;
+    }
+  }
+  std::printf("%d hits, %d spawned rays, %d re-hits\n", hits, spawned, rehit);
+  EXPECT_GT(hits, 500);
+  EXPECT_EQ(rehit, 0);
+}
+
 }  // namespace
 }  // namespace boxwood

@@ -154,8 +154,11 @@ TEST(ServeViewer, ZoomsInThroughTheTilePyramidInHeadlessChromium) {
   }
   // Let the deepest level finish, then the stats panel must show the work.
   b.wait_for("return document.querySelectorAll('.leaflet-tile-loaded').length >= 6;", 30);
+  // At least the first view's tiles and one tile of each deeper level; how many
+  // more Leaflet keeps depends on timing (it cancels tiles it zoomed past).
+  b.wait_for("return window.boxwood.loaded >= 8;", 30);
   json state = b.script("const b = window.boxwood; return {loaded: b.loaded, errors: b.errors};");
-  EXPECT_GE(state["loaded"].get<int>(), 16) << state.dump();
+  EXPECT_GE(state["loaded"].get<int>(), 8) << state.dump();
   EXPECT_EQ(state["errors"].get<int>(), 0) << state.dump();
   EXPECT_TRUE(b.wait_for("return document.querySelectorAll('#stats tr').length > 5;", 10));
 

@@ -35,8 +35,8 @@ TEST(StoreCli, BuildThenRenderAndInfoMatchTheBuiltin) {
   EXPECT_THAT(b.out, HasSubstr("wrote"));
   for (const std::string& src : {std::string("builtin:city"), d.path("city.db")}) {
     std::string tag = src == "builtin:city" ? "mem" : "store";
-    test::CliRun r = test::run_boxwood({"render", src, "-o", d.path(tag + ".exr"), "--size", "80x60",
-                                        "--view", "street", "--cache-mb", "1"},
+    test::CliRun r = test::run_boxwood({"render", src, "-o", d.path(tag + ".exr"), "--size",
+                                        "80x60", "--view", "street", "--cache-mb", "1"},
                                        d);
     ASSERT_EQ(r.code, 0) << r.err;
     test::CliRun i = test::run_boxwood({"info", src, "--json"}, d);
@@ -61,11 +61,20 @@ TEST(StoreCli, BuildsASceneFile) {
   ASSERT_EQ(test::run_boxwood({"build", d.path("scene.json"), "-o", d.path("s.db")}, d).code, 0);
   for (const std::string& src : {d.path("scene.json"), d.path("s.db")})
     ASSERT_EQ(test::run_boxwood({"render", src, "-o", src + ".exr", "--size", "40x30"}, d).code, 0);
-  EXPECT_TRUE(test::same_pixels(read_image(d.path("scene.json.exr")), read_image(d.path("s.db.exr"))));
+  EXPECT_TRUE(
+      test::same_pixels(read_image(d.path("scene.json.exr")), read_image(d.path("s.db.exr"))));
   expect_one_line_error(test::run_boxwood({"build", d.path("s.db"), "-o", d.path("t.db")}, d),
                         "is a store already");
   expect_one_line_error(test::run_boxwood({"build", "builtin:nope", "-o", d.path("t.db")}, d),
                         "no such built-in scene");
+  std::ofstream(d.path("bad.json")) << R"({"root": [{"ref": "missing"}]})";
+  expect_one_line_error(test::run_boxwood({"build", d.path("bad.json"), "-o", d.path("t.db")}, d),
+                        "unknown definition");
+  expect_one_line_error(test::run_boxwood({"build", "builtin:city", "-o", "/nonexistent/t.db"}, d),
+                        "cannot create a temporary file");
+  // A failed build leaves nothing behind: no store, no temporary file.
+  for (const auto& e : test::fs::directory_iterator(d.dir()))
+    EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
   EXPECT_FALSE(test::fs::exists(d.path("t.db")));
 }
 
@@ -93,13 +102,16 @@ class BrokenStore : public ::testing::Test {
   std::string good_;
 };
 
-TEST_F(BrokenStore, TheGoodOneRenders) { EXPECT_EQ(render(good_).code, 0) << render(good_).err; }
+TEST_F(BrokenStore, TheGoodOneRenders) {
+  EXPECT_EQ(render(good_).code, 0) << render(good_).err;
+}
 
 TEST_F(BrokenStore, Truncated) {
   std::string bytes = test::slurp(good_);
   for (size_t keep : {bytes.size() / 2, bytes.size() - 1000, size_t{50}}) {
     std::ofstream(d_.path("cut.db"), std::ios::binary) << bytes.substr(0, keep);
-    expect_one_line_error(render(d_.path("cut.db")), keep < 100 ? "not an SQLite file" : "truncated");
+    expect_one_line_error(render(d_.path("cut.db")),
+                          keep < 100 ? "not an SQLite file" : "truncated");
     expect_one_line_error(test::run_boxwood({"info", d_.path("cut.db")}, d_), "cut.db");
   }
 }
@@ -184,8 +196,10 @@ void kill_builds(const test::TempDir& d, const std::string& dest, bool had_old) 
       ++finished;
       EXPECT_EQ(test::slurp(dest), complete);
       // Put the old state back for the next round.
-      if (had_old) std::ofstream(dest, std::ios::binary) << old;
-      else test::fs::remove(dest);
+      if (had_old)
+        std::ofstream(dest, std::ios::binary) << old;
+      else
+        test::fs::remove(dest);
       continue;
     }
     // Killed between the rename and the exit, a build has finished all the same.
@@ -193,8 +207,10 @@ void kill_builds(const test::TempDir& d, const std::string& dest, bool had_old) 
     if (replaced) {
       EXPECT_EQ(test::slurp(dest), complete) << "killed after " << at << " s";
       ++finished;
-      if (had_old) std::ofstream(dest, std::ios::binary) << old;
-      else test::fs::remove(dest);
+      if (had_old)
+        std::ofstream(dest, std::ios::binary) << old;
+      else
+        test::fs::remove(dest);
     }
   }
   // Killed builds leave their temporary files beside the destination: at

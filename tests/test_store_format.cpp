@@ -41,7 +41,8 @@ Node random_node(test::Rng& r, NodeKind kind, NodeId max_child) {
     n.normal = r.unit_vector();
     n.material = static_cast<uint32_t>(r.integer(0, 100000));
     int b = r.integer(0, 5);
-    for (int i = 0; i < b; ++i) n.bounds.push_back({r.uniform(-1, 1), r.uniform(-1, 1), r.uniform(-1, 1)});
+    for (int i = 0; i < b; ++i)
+      n.bounds.push_back({r.uniform(-1, 1), r.uniform(-1, 1), r.uniform(-1, 1)});
   } else {
     n.expander = static_cast<uint32_t>(r.integer(1, 15));
     n.material = static_cast<uint32_t>(r.integer(0, 100));
@@ -51,10 +52,15 @@ Node random_node(test::Rng& r, NodeKind kind, NodeId max_child) {
   return n;
 }
 
-bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
-bool same_bits(Vec3 a, Vec3 b) { return same_bits(a.x, b.x) && same_bits(a.y, b.y) && same_bits(a.z, b.z); }
+bool same_bits(double a, double b) {
+  return std::memcmp(&a, &b, sizeof a) == 0;
+}
+bool same_bits(Vec3 a, Vec3 b) {
+  return same_bits(a.x, b.x) && same_bits(a.y, b.y) && same_bits(a.z, b.z);
+}
 bool same_bits(const Summary& a, const Summary& b) {
-  return same_bits(a.normal, b.normal) && same_bits(a.albedo, b.albedo) && same_bits(a.coverage, b.coverage);
+  return same_bits(a.normal, b.normal) && same_bits(a.albedo, b.albedo) &&
+         same_bits(a.coverage, b.coverage);
 }
 
 void expect_same(const Node& a, const Node& b) {

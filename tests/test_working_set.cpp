@@ -16,7 +16,9 @@ namespace {
 
 using test::FakeLoader;
 
-uint64_t bytes_of(uint64_t block) { return test::fake_block_bytes(block); }
+uint64_t bytes_of(uint64_t block) {
+  return test::fake_block_bytes(block);
+}
 
 // The textbook LRU over blocks with sizes: a hit moves a block to the front; a
 // miss inserts it there, then the least recent others go while over budget.
@@ -55,9 +57,12 @@ std::vector<uint64_t> scripted_blocks(uint64_t seed, int n) {
   std::vector<uint64_t> seq;
   for (int i = 0; i < n; ++i) {
     double u = r.uniform(0, 1);
-    if (u < 0.6) seq.push_back(static_cast<uint64_t>(r.integer(1, 8)));
-    else if (u < 0.9) seq.push_back(static_cast<uint64_t>(r.integer(1, 60)));
-    else for (int k = 0; k < 5; ++k) seq.push_back(static_cast<uint64_t>(20 + k));
+    if (u < 0.6)
+      seq.push_back(static_cast<uint64_t>(r.integer(1, 8)));
+    else if (u < 0.9)
+      seq.push_back(static_cast<uint64_t>(r.integer(1, 60)));
+    else
+      for (int k = 0; k < 5; ++k) seq.push_back(static_cast<uint64_t>(20 + k));
   }
   return seq;
 }
@@ -74,7 +79,8 @@ TEST_P(LruAgainstModel, CountsMatchTheModel) {
   LruModel model(budget);
   test::Rng slots(5);
   for (uint64_t b : scripted_blocks(17, 4000)) {
-    uint32_t slot = static_cast<uint32_t>(slots.integer(0, static_cast<int>(FakeLoader::nodes_in(b) - 1)));
+    uint32_t slot =
+        static_cast<uint32_t>(slots.integer(0, static_cast<int>(FakeLoader::nodes_in(b) - 1)));
     NodePtr n = ws.get(FakeLoader::id(b, slot));
     ASSERT_EQ(n->material, FakeLoader::material(b, slot));
     model.access(b);

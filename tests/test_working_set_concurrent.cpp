@@ -1,10 +1,11 @@
-// The working set and the store under many threads (run these under
-// ThreadSanitizer: -DBOXWOOD_SANITIZE=thread, --gtest_filter='*Concurrent*').
+// The working set and the store under many threads. Run these under
+// ThreadSanitizer: configure with -DBOXWOOD_SANITIZE=thread and run
+// boxwood_tests --gtest_filter='WorkingSetConcurrent.*'.
 #include <gtest/gtest.h>
 
 #include <thread>
 
-#include "core/render.h"
+#include "core/trace.h"
 #include "fake_loader.h"
 #include "store/node_store.h"
 #include "store_support.h"
@@ -29,7 +30,8 @@ TEST(WorkingSetConcurrent, ThreadsSeeTheRightNodesUnderEviction) {
       std::vector<NodePtr> held;  // some nodes kept a while: their blocks are pinned
       for (int i = 0; i < gets; ++i) {
         uint64_t b = static_cast<uint64_t>(r.chance(0.7) ? r.integer(1, 20) : r.integer(1, blocks));
-        uint32_t slot = static_cast<uint32_t>(r.integer(0, static_cast<int>(FakeLoader::nodes_in(b) - 1)));
+        uint32_t slot =
+            static_cast<uint32_t>(r.integer(0, static_cast<int>(FakeLoader::nodes_in(b) - 1)));
         NodePtr n = ws.get(FakeLoader::id(b, slot));
         if (n->material != FakeLoader::material(b, slot)) ++wrong;
         if (r.chance(0.01)) held.push_back(n);
@@ -84,20 +86,50 @@ TEST(WorkingSetConcurrent, AFailingLoadWakesTheWaiters) {
   EXPECT_EQ(errors, 4);
 }
 
-TEST(WorkingSetConcurrent, AStoreRenderedByManyThreadsUnderASmallBudget) {
+// Plain threads tracing rays through one store-backed working set (no TBB:
+// ThreadSanitizer cannot see oneTBB's own synchronisation, which is not
+// instrumented). Every hit must be the one the in-memory scene gives.
+TEST(WorkingSetConcurrent, ThreadsTracingOneStoreUnderASmallBudget) {
   test::TempDir d;
-  test::build_builtin("city?unique=1&size=1", d.path("u.db"), {8 << 10});
-  RenderSettings one;
-  one.width = 64;
-  one.height = 48;
-  one.threads = 1;
-  Scene whole = open_store(d.path("u.db"), 0);
-  Image want = render(whole, whole.views[0], one).image;
-  RenderSettings many = one;
-  many.threads = 4;
-  Scene small = open_store(d.path("u.db"), 512 << 10);
-  EXPECT_TRUE(test::same_pixels(render(small, small.views[0], many).image, want));
-  EXPECT_GT(small.nodes->cache_counters().evictions, 0u);
+  // The shared city in 1 KiB clusters, under a budget of a few of them.
+  test::build_builtin("city", d.path("c.db"), {1 << 10});
+  Scene mem = load_builtin("city");
+  Scene st = open_store(d.path("c.db"), 24 << 10);
+  const View& view = mem.views[0];
+  const int w = 48, h = 36, threads = 4;
+  std::vector<Hit> want(static_cast<size_t>(w * h));
+  TraceCounters mc;
+  Tracer reference(mem, mc);
+  for (int j = 0; j < h; ++j)
+    for (int i = 0; i < w; ++i)
+      want[static_cast<size_t>(j * w + i)] =
+          reference.nearest(RayType::Primary, test::pixel_ray(view, w, h, i, j), 0, kInfinity, {});
+  std::atomic<int> wrong{0}, errors{0};
+  std::vector<std::thread> pool;
+  for (int t = 0; t < threads; ++t) {
+    pool.emplace_back([&, t] {
+      TraceCounters c;
+      Tracer tracer(st, c);
+      try {
+        // Each thread its own order over the pixels, twice round.
+        for (int k = 0; k < 2 * w * h; ++k) {
+          int p = (k * (7 + 2 * t) + 13 * t) % (w * h);
+          Hit got = tracer.nearest(RayType::Primary, test::pixel_ray(view, w, h, p % w, p / w), 0,
+                                   kInfinity, {});
+          const Hit& e = want[static_cast<size_t>(p)];
+          if (got.t != e.t || got.surface != e.surface || got.material != e.material) ++wrong;
+        }
+      } catch (const std::exception&) {
+        ++errors;
+      }
+    });
+  }
+  for (auto& th : pool) th.join();
+  EXPECT_EQ(errors, 0);
+  EXPECT_EQ(wrong, 0);
+  CacheCounters c = st.nodes->cache_counters();
+  EXPECT_GT(c.evictions, 0u);
+  EXPECT_GT(c.store_reads, 0u);
 }
 
 }  // namespace

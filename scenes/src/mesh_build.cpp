@@ -139,8 +139,9 @@ Piece piece_from(const Cells& c, const Mesh& m, std::span<const uint32_t> cells)
 // plus an index into placed_: a large mesh holds 4 bytes per cell here.
 class MeshItems final : public HierarchyItems {
  public:
-  MeshItems(MemoryGraph& g, GraphBuilder& b, const Cells& c, const std::string& origin)
-      : graph_(g), builder_(b), cells_(c), origin_(origin) {}
+  MeshItems(MemoryGraph& g, GraphBuilder& b, const Cells& c, const std::string& origin,
+            MeshStats* st)
+      : graph_(g), builder_(b), cells_(c), origin_(origin), st_(st) {}
 
   void add_cell(uint32_t c) { items_.push_back(c); }
   void add_placed(const Placed& p) {
@@ -167,6 +168,7 @@ class MeshItems final : public HierarchyItems {
       throw MeshError(origin_ + ": a face cannot be built: " + e.what());
     }
     shade_by_file_normals(it, p);
+    st_->terminals++;
     return {p, Affine::identity()};
   }
 
@@ -192,6 +194,7 @@ class MeshItems final : public HierarchyItems {
   GraphBuilder& builder_;
   const Cells& cells_;
   const std::string& origin_;
+  MeshStats* st_;
   std::vector<uint32_t> items_;
   std::vector<Placed> placed_;
 };
@@ -309,11 +312,11 @@ Placed FileBuilder::shared_part(uint32_t s) {
   uint32_t orig = copies_.original[s];
   if (!shared_built_[orig]) {
     const PieceRef& r = shared_[orig];
-    size_t before = graph_.size();
-    MeshItems items(graph_, builder_, cells_[r.mesh], origin_);
+    NodeId before = graph_.end_id();
+    MeshItems items(graph_, builder_, cells_[r.mesh], origin_, st_);
     for (uint32_t k : piece_cells_[r.mesh][r.piece]) items.add_cell(k);
     shared_built_[orig] = build_hierarchy(builder_, items, o_.hierarchy);
-    shared_nodes_[orig] = graph_.size() - before;
+    shared_nodes_[orig] = graph_.end_id() - before;
   }
   Placed p = *shared_built_[orig];
   if (orig != s) {
@@ -327,7 +330,7 @@ Placed FileBuilder::shared_part(uint32_t s) {
 std::optional<Placed> FileBuilder::mesh_part(uint32_t m) {
   if (mesh_built_[m]) return *mesh_built_[m];
   const Cells& c = cells_[m];
-  MeshItems items(graph_, builder_, c, origin_);
+  MeshItems items(graph_, builder_, c, origin_, st_);
   std::vector<char> placed(piece_cells_[m].size(), 0);
   for (uint32_t k = 0; k < c.size(); ++k) {
     uint32_t p = piece_of_cell_[m][k];
@@ -340,7 +343,10 @@ std::optional<Placed> FileBuilder::mesh_part(uint32_t m) {
     }
   }
   std::optional<Placed> out;
-  if (items.size() > 0) out = build_hierarchy(builder_, items, o_.hierarchy);
+  if (items.size() > 0) {
+    out = build_hierarchy(builder_, items, o_.hierarchy);
+    builder_.checkpoint(out->part);  // a streaming build writes each mesh out whole
+  }
   mesh_built_[m] = out;
   return out;
 }
@@ -389,10 +395,10 @@ Placed FileBuilder::group_of(const std::vector<Placed>& items) {
       return {s.built.part, compose(g, s.built.place)};
     }
   }
-  size_t before = graph_.size();
+  NodeId before = graph_.end_id();
   PlacedItems pi(items);
   Placed built = build_hierarchy(builder_, pi, o_.hierarchy);
-  if (o_.share && seen.size() < 16) seen.push_back({items, built, graph_.size() - before});
+  if (o_.share && seen.size() < 16) seen.push_back({items, built, graph_.end_id() - before});
   return built;
 }
 
@@ -429,13 +435,8 @@ Placed build_mesh(MemoryGraph& graph, GraphBuilder& builder, const MeshFile& fil
                   std::span<const uint32_t> materials, uint32_t fallback, const MeshOptions& o,
                   MeshStats* stats, const std::string& origin) {
   MeshStats local;
-  MeshStats* st = stats ? stats : &local;
-  size_t before = graph.size();
-  Placed p = FileBuilder(graph, builder, file, materials, fallback, o, st, origin).build();
-  st->terminals = 0;
-  for (size_t id = before; id < graph.size(); ++id)
-    if (graph.at(id).kind == NodeKind::Terminal) st->terminals++;
-  return p;
+  return FileBuilder(graph, builder, file, materials, fallback, o, stats ? stats : &local, origin)
+      .build();
 }
 
 }  // namespace boxwood
