@@ -155,11 +155,12 @@ void configure_server(httplib::Server& server, ServiceState& st) {
   // Under load (connections waiting for a worker), a finished response closes
   // its connection, so the worker moves on to a waiting one instead of serving
   // one keep-alive client for up to keep_alive_max requests.
+  // Requests are counted here, before the response is written, not in the
+  // logger (which runs after the write): a client that has its answer must
+  // find it counted in the next /metrics it asks for.
   server.set_post_routing_handler([&st](const httplib::Request& req, httplib::Response& res) {
     BoundedTaskQueue* q = st.connections.load();
     if (q && q->pending() > 0 && !res.body.empty() && req.ranges.empty()) close_after_write(res);
-  });
-  server.set_logger([&st](const httplib::Request&, const httplib::Response& res) {
     st.metrics.count_request(current_route(), res.status);
     set_current_route(nullptr);
   });
