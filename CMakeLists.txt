@@ -18,6 +18,10 @@ set(BOXWOOD_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-co
 if(BOXWOOD_SANITIZE)
   add_compile_options(-fsanitize=${BOXWOOD_SANITIZE} -fno-omit-frame-pointer)
   add_link_options(-fsanitize=${BOXWOOD_SANITIZE})
+  # GCC 12's flow analysis under the sanitizers' instrumentation reports
+  # maybe-uninitialized inside libstdc++'s <regex> and <functional>: false
+  # positives (the plain build, which keeps the warning, is clean).
+  list(APPEND BOXWOOD_WARNINGS -Wno-maybe-uninitialized)
 endif()
 
 find_package(Threads REQUIRED)

@@ -33,13 +33,16 @@ const Expander& expander(uint32_t id) {
 }
 
 NodeId derived_id(const Node& d) {
-  // FNV-1a over the expander id and the parameters' bits.
-  uint64_t h = 0xcbf29ce484222325ull;
+  // Each 64-bit word through splitmix64's finaliser: one step per word, not per
+  // byte (this runs for every child of every expansion), and a 63-bit id whose
+  // collisions (which would show one patch's expansion for another) are as rare
+  // as a random hash's.
+  uint64_t h = 0x9E3779B97F4A7C15ull;
   auto mix = [&h](uint64_t v) {
-    for (int i = 0; i < 8; ++i) {
-      h ^= (v >> (8 * i)) & 0xff;
-      h *= 0x100000001b3ull;
-    }
+    uint64_t z = h ^ v;
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    h = (z ^ (z >> 31)) + 0x9E3779B97F4A7C15ull;
   };
   mix(d.expander);
   mix(d.material);

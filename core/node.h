@@ -68,6 +68,7 @@ size_t node_bytes(const Node& n);
 struct CacheCounters {
   uint64_t hits = 0, misses = 0, evictions = 0;
   uint64_t store_reads = 0, store_bytes = 0, expansions = 0;
+  uint64_t expand_ns = 0;  // time inside expanders, summed over threads
   uint64_t resident_bytes = 0, peak_bytes = 0, budget_bytes = 0;
 };
 

@@ -24,6 +24,8 @@ class PatchExpander final : public Expander {
     out.half = d.half;
     out.summary = d.summary;
     out.material = d.material;
+    out.edges.reserve(4);
+    out.inline_children.reserve(4);
     for (const BezierPatch& sub : split4(b)) {
       OrientedBox box = fit_box(sub);
       Node child = patch_node(transformed(sub, box.to_frame), d.material, depth);

@@ -77,6 +77,7 @@ RenderResult render(const Scene& scene, const View& view, const RenderSettings& 
   std::vector<TraceCounters> per_tile(static_cast<size_t>(tiles));
   RenderResult result;
   result.image = Image(s.width, s.height);
+  result.coverage.assign(static_cast<size_t>(pixels), 0.f);
   std::atomic<int> done{0};
   std::atomic<bool> stop{false};
   std::mutex progress_mutex;
@@ -94,12 +95,15 @@ RenderResult render(const Scene& scene, const View& view, const RenderSettings& 
       double fx = s.offset_x + x, fy = s.offset_y + y;  // exact in double up to 2^53
       pixel_samples(static_cast<int64_t>(fx), static_cast<int64_t>(fy), s.spp, xy.data());
       Color sum{0, 0, 0};
+      double covered = 0;
       for (int k = 0; k < s.spp; ++k) {
         Ray r = cam.ray(fx + xy[2 * k], fy + xy[2 * k + 1]);
         Footprint fp{0, cam.pixel_spread(), s.lod_px, s.tol_px};
         sum += shader.radiance(r, fp);
+        covered += shader.last_coverage();
       }
       result.image.set(x, y, sum / s.spp);
+      result.coverage[static_cast<size_t>(y) * s.width + x] = static_cast<float>(covered / s.spp);
     };
     if (s.scattered) {
       int64_t i1 = std::min(pixels, (tile + 1) * per_unit);

@@ -4,6 +4,7 @@
 #pragma once
 #include <cstdint>
 #include <functional>
+#include <vector>
 
 #include "core/image.h"
 #include "core/trace.h"
@@ -33,6 +34,8 @@ struct RenderSettings {
 
 struct RenderResult {
   Image image;
+  // Per pixel, row-major: the fraction of its primary rays that met a surface.
+  std::vector<float> coverage;
   TraceCounters counters;
   double time_s = 0;
 };

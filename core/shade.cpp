@@ -60,6 +60,7 @@ Color Shader::direct(const Material& m, Vec3 p, Vec3 n, Vec3 ng, Vec3 view, uint
 Color Shader::trace(RayType type, const Ray& ray, const Footprint& fp, int depth,
                     uint64_t exclude) {
   Hit h = tracer_.nearest(type, ray, 0, kInfinity, fp, exclude);
+  if (depth == 0) coverage_ = !h.found() ? 0 : h.summary ? h.coverage : 1;
   if (!h.found()) return scene_.background;
   Vec3 p = ray.at(h.t);
   Vec3 view = -ray.d;

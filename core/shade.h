@@ -15,6 +15,9 @@ class Shader {
   Color radiance(const Ray& ray, const Footprint& fp) {
     return trace(RayType::Primary, ray, fp, 0, 0);
   }
+  // How much of the last radiance() ray met a surface: 0 or 1, or a clipped
+  // node's coverage. Silhouettes are compared by it.
+  double last_coverage() const { return coverage_; }
 
  private:
   Color trace(RayType type, const Ray& ray, const Footprint& fp, int depth, uint64_t exclude);
@@ -24,6 +27,7 @@ class Shader {
   const Scene& scene_;
   const EffectPlan& plan_;
   Tracer tracer_;
+  double coverage_ = 0;
 };
 
 // Mirror direction of d about n; Snell's refraction of unit d through unit n

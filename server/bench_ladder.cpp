@@ -27,7 +27,9 @@ void BestOf::run(const std::function<RenderResult()>& render) {
   double cpu0 = process_cpu_seconds();
   auto start = std::chrono::steady_clock::now();
   RenderResult r = render();
-  double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  double s = r.time_s > 0
+                 ? r.time_s
+                 : std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   double cpu = process_cpu_seconds() - cpu0;
   if (runs_ > 0 && (r.image.width != first_.image.width || r.image.height != first_.image.height ||
                     r.image.rgb != first_.image.rgb))
@@ -58,6 +60,19 @@ double fraction_differing(const Image& a, const Image& b, double threshold) {
   return pixels ? static_cast<double>(differing) / static_cast<double>(pixels) : 0;
 }
 
+double silhouette_disagreement(const std::vector<float>& coverage,
+                               const std::vector<float>& reference) {
+  if (coverage.size() != reference.size()) throw std::invalid_argument("size mismatch");
+  size_t covered = 0, disagree = 0;
+  for (size_t p = 0; p < coverage.size(); ++p) {
+    bool in_ref = reference[p] >= 0.5f;
+    covered += in_ref;
+    disagree += in_ref != (coverage[p] >= 0.5f);
+  }
+  if (covered == 0) return disagree == 0 ? 0 : 1;
+  return static_cast<double>(disagree) / static_cast<double>(covered);
+}
+
 namespace {
 
 uint64_t all_rays(const TraceCounters& c) {
@@ -66,12 +81,14 @@ uint64_t all_rays(const TraceCounters& c) {
   return n;
 }
 
-LadderRung rung(double value, const BestOf& b, const Image& reference, const LadderSpec& spec) {
+LadderRung rung(double value, const BestOf& b, const RenderResult& reference,
+                const LadderSpec& spec) {
   const RenderResult& r = b.first();
   return {value,
           b.seconds(),
-          rmse(r.image, reference),
-          fraction_differing(r.image, reference, spec.threshold),
+          rmse(r.image, reference.image),
+          fraction_differing(r.image, reference.image, spec.threshold),
+          silhouette_disagreement(r.coverage, reference.coverage),
           all_rays(r.counters),
           value == spec.reference};
 }
@@ -83,7 +100,7 @@ std::vector<LadderRung> run_ladder(const LadderSpec& spec, const RungRenderer& r
   if (spec.values.empty()) throw std::invalid_argument("a ladder needs at least one value");
   auto at = [&](double v) { return best_of(spec.repeats, [&render, v] { return render(v); }); };
   BestOf ref = at(spec.reference);
-  const Image& reference = ref.first().image;
+  const RenderResult& reference = ref.first();
   std::vector<double> values = spec.values;
   if (std::find(values.begin(), values.end(), spec.reference) == values.end())
     values.push_back(spec.reference);
@@ -103,12 +120,13 @@ Table ladder_table(const LadderSpec& spec, const std::vector<LadderRung>& rungs)
                {"time / reference", "time_ratio", 3},
                {"RMSE", "rmse", 5},
                {"pixels off (%)", "differing_pct", 2},
+               {"silhouette off (%)", "silhouette_pct", 2},
                {"Mrays/s", "mrays_s", 2}};
   double ref_s = std::numeric_limits<double>::quiet_NaN();
   for (const LadderRung& r : rungs)
     if (r.reference) ref_s = r.seconds;
   for (const LadderRung& r : rungs)
-    t.add_row({r.value, r.seconds, r.seconds / ref_s, r.rmse, 100 * r.differing,
+    t.add_row({r.value, r.seconds, r.seconds / ref_s, r.rmse, 100 * r.differing, 100 * r.silhouette,
                static_cast<double>(r.rays) / r.seconds / 1e6});
   return t;
 }

@@ -17,8 +17,9 @@ namespace boxwood {
 // saw otherwise would be measuring a bug).
 class BestOf {
  public:
-  // Runs `render` once, timing the call. Throws std::runtime_error when its
-  // image differs from the first run's.
+  // Runs `render` once and times it: the render's own time_s when it has one
+  // (so that setting up a render is not counted), else the whole call. Throws
+  // std::runtime_error when its image differs from the first run's.
   void run(const std::function<RenderResult()>& render);
   double seconds() const { return best_s_; }
   // The CPU time of the process (every thread) during the fastest run: over
@@ -40,6 +41,12 @@ BestOf best_of(int repeats, const std::function<RenderResult()>& render);
 // (linear light); the images must match in size.
 double fraction_differing(const Image& a, const Image& b, double threshold);
 
+// Silhouette disagreement: the pixels covered (coverage >= 1/2) in one render
+// and not in the other, as a fraction of those covered in `reference`
+// (0 when both are empty).
+double silhouette_disagreement(const std::vector<float>& coverage,
+                               const std::vector<float>& reference);
+
 struct LadderSpec {
   Column parameter;            // the knob: {"spp", "spp", 0}
   std::vector<double> values;  // the rungs, in the order reported
@@ -51,7 +58,7 @@ struct LadderSpec {
 struct LadderRung {
   double value = 0;
   double seconds = 0;  // best of spec.repeats
-  double rmse = 0, differing = 0;
+  double rmse = 0, differing = 0, silhouette = 0;
   uint64_t rays = 0;  // of every type
   bool reference = false;
 };
@@ -66,7 +73,7 @@ std::vector<LadderRung> run_ladder(const LadderSpec& spec, const RungRenderer& r
                                    const std::function<void(const LadderRung&)>& progress = {});
 
 // Columns: the knob, time_s, time_ratio (to the reference), rmse,
-// differing_pct, mrays_s (all ray types).
+// differing_pct, silhouette_pct, mrays_s (all ray types).
 Table ladder_table(const LadderSpec& spec, const std::vector<LadderRung>& rungs);
 
 // Error against time, each point labelled with its rung.

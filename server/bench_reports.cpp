@@ -1,7 +1,9 @@
 #include "server/bench_reports.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <stdexcept>
+#include <thread>
 
 #include "server/bench_ladder.h"
 
@@ -156,6 +158,79 @@ Report lod_report(const BenchTarget& t, const std::vector<double>& lod, double r
   };
   return ladder_report(t, spec, render_at, "Resolution clipping: error against time",
                        std::to_string(t.base.spp) + " spp");
+}
+
+Report tol_report(const BenchTarget& t, const std::vector<double>& tol, double reference_tol,
+                  double threshold) {
+  LadderSpec spec;
+  spec.parameter = {"tol (px)", "tol", 3};
+  spec.values = tol;
+  spec.reference = reference_tol;
+  spec.repeats = t.repeats;
+  spec.threshold = threshold;
+  auto render_at = [&](double v) {
+    RenderSettings s = t.base;
+    s.tol_px = v;
+    return render(t.reopen(true), t.view, s);
+  };
+  Report r = ladder_report(t, spec, render_at, "Subdivision tolerance: error against time",
+                           std::to_string(t.base.spp) + " spp");
+  r.caption +=
+      " Every render starts with an empty working set (its time excludes opening the "
+      "source).";
+  return r;
+}
+
+Report coherence_report(const BenchTarget& t) {
+  BestOf kept, discarded;
+  std::vector<CacheCounters> cache(2);
+  for (int rep = 0; rep < t.repeats; ++rep) {
+    for (int keep = 1; keep >= 0; --keep) {
+      BestOf& b = keep ? kept : discarded;
+      b.run([&] {
+        Scene s = t.reopen(keep == 1);
+        RenderResult r = render(s, t.view, t.base);
+        // The counters of the fastest run are those reported.
+        if (b.runs() == 0 || r.time_s < b.seconds()) cache[keep] = s.nodes->cache_counters();
+        return r;
+      });
+      say(t, std::string(keep ? "kept" : "discarded") + ", repeat " + std::to_string(rep + 1) +
+                 ": " + fmt("%.3f", b.seconds()) + " s (best so far)");
+    }
+  }
+  if (kept.first().image.rgb != discarded.first().image.rgb)
+    throw std::runtime_error("discarding expansions changed the image");
+
+  Report r;
+  r.title = "Object-space coherence";
+  r.table.columns = {{"expansions kept", "kept", 0},
+                     {"time (s)", "time_s", 3},
+                     {"time / kept", "time_ratio", 2},
+                     {"expansions", "expansions", 0},
+                     {"expansions / kept", "expansion_ratio", 1},
+                     {"subdivision (s)", "subdivision_s", 3},
+                     {"subdivision (%)", "subdivision_pct", 1},
+                     {"search and shading (%)", "other_pct", 1}};
+  for (int keep = 1; keep >= 0; --keep) {
+    const BestOf& b = keep ? kept : discarded;
+    double subdivision = static_cast<double>(cache[keep].expand_ns) * 1e-9;
+    // Expander time is summed over threads; the render's over wall time.
+    int threads =
+        t.base.threads > 0 ? t.base.threads : static_cast<int>(std::thread::hardware_concurrency());
+    double busy = b.seconds() * std::max(threads, 1);
+    r.table.add_row(
+        {static_cast<double>(keep), b.seconds(), b.seconds() / kept.seconds(),
+         static_cast<double>(cache[keep].expansions),
+         static_cast<double>(cache[keep].expansions) / static_cast<double>(cache[1].expansions),
+         subdivision, 100 * subdivision / busy, 100 * (1 - subdivision / busy)});
+  }
+  r.caption = target_line(t) + ", " + std::to_string(t.base.spp) + " spp, tol " +
+              fmt("%g", t.base.tol_px) + " px, " + threads_text(t.base.threads) +
+              "; time: " + best_of_text(t.repeats) +
+              " (the render alone, each starting with an empty working set of unlimited "
+              "budget), kept and discarded interleaved; subdivision: time inside expanders "
+              "over the render's thread time; the images are identical.";
+  return r;
 }
 
 std::string report_markdown(const Report& r) {

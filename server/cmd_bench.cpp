@@ -1,5 +1,6 @@
-// boxwood bench throughput|spp|lod: the scaling and accuracy-versus-time
-// reports, each a Markdown table (stdout or --markdown), a CSV and a plot.
+// boxwood bench throughput|spp|lod|tol|coherence: the scaling, accuracy-
+// versus-time and coherence reports, each a Markdown table (stdout or
+// --markdown), a CSV and (but coherence) a plot.
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -17,11 +18,12 @@ namespace {
 struct BenchArgs {
   std::string source, view, size = "1024x768", markdown, csv, plot;
   int repeats = 3, threads = 0, spp = 1;
-  double lod = 0, threshold = 0.01;
+  double lod = 0, tol = 0.5, threshold = 0.01;
   // The knob of each report.
-  std::string threads_list = "1,2", spp_list = "1,4,16", lod_list = "0,0.5,1,2,4";
+  std::string threads_list = "1,2", spp_list = "1,4,16", lod_list = "0,0.5,1,2,4",
+              tol_list = "8,4,2,1,0.5,0.25";
   int reference_spp = 64;
-  double reference_lod = 0;
+  double reference_lod = 0, reference_tol = 0.05;
 };
 
 std::vector<double> parse_list(const std::string& flag, const std::string& v) {
@@ -58,6 +60,13 @@ std::vector<double> parse_lod_list(const std::string& flag, const std::string& v
   return out;
 }
 
+std::vector<double> parse_tol_list(const std::string& flag, const std::string& v) {
+  std::vector<double> out = parse_list(flag, v);
+  for (double x : out)
+    if (!(x > 0)) throw std::invalid_argument(flag + ": tol must be > 0");
+  return out;
+}
+
 View find_view(const Scene& scene, const std::string& name) {
   if (scene.views.empty()) throw std::invalid_argument(scene.name + ": the scene has no views");
   if (name.empty()) return scene.views.front();
@@ -69,7 +78,7 @@ View find_view(const Scene& scene, const std::string& name) {
   throw std::invalid_argument("--view: no view '" + name + "' (have: " + names + ")");
 }
 
-enum class Kind { Throughput, Spp, Lod };
+enum class Kind { Throughput, Spp, Lod, Tol, Coherence };
 
 int run_bench(Kind kind, const BenchArgs& a) {
   // Every argument is checked before the first (possibly long) render.
@@ -78,9 +87,10 @@ int run_bench(Kind kind, const BenchArgs& a) {
   checked_int("--threads", a.threads, 0, 1024);
   checked_int("--spp", a.spp, 1, 65536);
   if (a.lod < 0) throw std::invalid_argument("--lod must be >= 0");
+  if (!(a.tol > 0)) throw std::invalid_argument("--tol must be > 0");
   if (!(a.threshold >= 0)) throw std::invalid_argument("--diff-threshold must be >= 0");
   std::vector<int> threads, spp;
-  std::vector<double> lod;
+  std::vector<double> lod, tol;
   if (kind == Kind::Throughput) threads = parse_int_list("--threads-list", a.threads_list, 1, 1024);
   if (kind == Kind::Spp) {
     spp = parse_int_list("--spp-list", a.spp_list, 1, 65536);
@@ -90,9 +100,15 @@ int run_bench(Kind kind, const BenchArgs& a) {
     lod = parse_lod_list("--lod-list", a.lod_list);
     if (a.reference_lod < 0) throw std::invalid_argument("--reference-lod must be >= 0");
   }
+  if (kind == Kind::Tol) {
+    tol = parse_tol_list("--tol-list", a.tol_list);
+    if (!(a.reference_tol > 0)) throw std::invalid_argument("--reference-tol must be > 0");
+  }
   if (!a.markdown.empty()) check_output_path("--markdown", a.markdown);
   if (!a.csv.empty()) check_output_path("--csv", a.csv);
   if (!a.plot.empty()) {
+    if (kind == Kind::Coherence)
+      throw std::invalid_argument("--plot: the coherence report has no plot");
     check_output_path("--plot", a.plot);
     if (a.plot.size() < 4 || a.plot.compare(a.plot.size() - 4, 4, ".png") != 0)
       throw std::invalid_argument("--plot: '" + a.plot + "' must end in .png");
@@ -108,13 +124,17 @@ int run_bench(Kind kind, const BenchArgs& a) {
   t.base.height = size.h;
   t.base.spp = a.spp;
   t.base.lod_px = a.lod;
+  t.base.tol_px = a.tol;
   t.base.threads = a.threads;
   t.repeats = a.repeats;
   t.log = [](const std::string& line) { std::fprintf(stderr, "bench: %s\n", line.c_str()); };
+  t.reopen = [&a](bool keep) { return open_source(a.source, SourceOptions{0, keep}); };
 
   Report r = kind == Kind::Throughput ? throughput_report(t, threads)
              : kind == Kind::Spp      ? spp_report(t, spp, a.reference_spp, a.threshold)
-                                      : lod_report(t, lod, a.reference_lod, a.threshold);
+             : kind == Kind::Lod      ? lod_report(t, lod, a.reference_lod, a.threshold)
+             : kind == Kind::Tol      ? tol_report(t, tol, a.reference_tol, a.threshold)
+                                      : coherence_report(t);
   std::string md = report_markdown(r);
   if (a.markdown.empty())
     std::fputs(md.c_str(), stdout);
@@ -166,14 +186,33 @@ Command add_bench_command(CLI::App& app) {
       ->capture_default_str();
   lod->add_option("--spp", a->spp, "Samples per pixel")->capture_default_str();
 
-  for (CLI::App* c : {spp, lod}) {
+  CLI::App* tol = add_report(bench, "tol", "Error and time of the subdivision tolerance", *a);
+  tol->add_option("--tol-list", a->tol_list, "Tolerances in pixels, comma-separated")
+      ->capture_default_str();
+  tol->add_option("--reference-tol", a->reference_tol, "Tolerance of the reference")
+      ->capture_default_str();
+  tol->add_option("--spp", a->spp, "Samples per pixel")->capture_default_str();
+
+  CLI::App* coherence = add_report(
+      bench, "coherence", "Time with expansions kept against re-expanding for every ray", *a);
+  coherence->add_option("--tol", a->tol, "Subdivision tolerance, pixels")->capture_default_str();
+  coherence->add_option("--spp", a->spp, "Samples per pixel")->capture_default_str();
+  coherence->add_option("--threads", a->threads, "Worker threads (0: all cores)")
+      ->capture_default_str();
+
+  for (CLI::App* c : {spp, lod, tol}) {
     c->add_option("--threads", a->threads, "Worker threads (0: all cores)")->capture_default_str();
     c->add_option("--diff-threshold", a->threshold,
                   "A pixel is off when a channel differs by more than this (linear)")
         ->capture_default_str();
   }
-  return [a, tp, spp] {
-    Kind k = tp->parsed() ? Kind::Throughput : spp->parsed() ? Kind::Spp : Kind::Lod;
+  return [a, tp, spp, lod, tol, coherence] {
+    Kind k = tp->parsed()    ? Kind::Throughput
+             : spp->parsed() ? Kind::Spp
+             : lod->parsed() ? Kind::Lod
+             : tol->parsed() ? Kind::Tol
+                             : Kind::Coherence;
+    if (k == Kind::Coherence && coherence->count("--threads") == 0) a->threads = 1;
     return run_bench(k, *a);
   };
 }

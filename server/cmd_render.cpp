@@ -22,6 +22,7 @@ struct RenderArgs {
   std::string source, output, view, eye, look, up, size = "640x480", stats, tiles, window;
   double fov = 0, lod = 0, tol = 0.5, cache_mb = 0;
   bool fov_given = false;  // --fov 0 is a bad value, not "no --fov"
+  bool discard_expansions = false;
   std::string order = "tiles";
   int spp = 1, threads = 0;
 };
@@ -89,7 +90,7 @@ int run_render(const RenderArgs& a) {
   Shard shard = a.tiles.empty() ? Shard{} : parse_shard("--tiles", a.tiles);
   check_writable(a.output);
 
-  Scene scene = open_source(a.source, SourceOptions{a.cache_mb});
+  Scene scene = open_source(a.source, SourceOptions{a.cache_mb, !a.discard_expansions});
   View view = pick_view(scene, a);
 
   ImageRequest request;
@@ -139,7 +140,9 @@ Command add_render_command(CLI::App& app) {
       ->capture_default_str();
   c->add_option("--tol", a->tol, "Subdivision tolerance of expanded surfaces, pixels")
       ->capture_default_str();
-  c->add_option("--cache-mb", a->cache_mb, "Working-set budget for stores, MB (0: unlimited)");
+  c->add_option("--cache-mb", a->cache_mb, "Working-set budget, MB (0: unlimited)");
+  c->add_flag("--discard-expansions", a->discard_expansions,
+              "Re-expand procedural surfaces for every ray (measures coherence)");
   c->add_option("--threads", a->threads, "Worker threads (0: all cores)");
   c->add_option("--stats", a->stats, "Write the render's stats JSON here");
   c->add_option("--tiles", a->tiles, "Render only shard I of N (tile index % N == I)");

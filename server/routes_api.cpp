@@ -21,6 +21,7 @@ void add(CacheCounters& a, const CacheCounters& b) {
   a.store_reads += b.store_reads;
   a.store_bytes += b.store_bytes;
   a.expansions += b.expansions;
+  a.expand_ns += b.expand_ns;
   a.resident_bytes += b.resident_bytes;
   a.peak_bytes += b.peak_bytes;
   a.budget_bytes += b.budget_bytes;

@@ -24,11 +24,13 @@ Scene open_source(const std::string& source, const SourceOptions& options) {
   // A store by content, or by name (so that a damaged one says it is damaged
   // rather than failing as a scene file).
   bool named_store = source.size() > 3 && source.compare(source.size() - 3, 3, ".db") == 0;
-  if (is_sqlite_file(source) || named_store) return open_store(source, budget);
+  if (is_sqlite_file(source) || named_store)
+    return open_store(source, budget, options.keep_expansions);
   Scene s = source.rfind(builtin, 0) == 0 ? load_builtin(source.substr(builtin.size()))
                                           : load_scene_file(source);
   // The graph is in memory; the working set keeps its expansions.
-  s.nodes = std::make_shared<WorkingSet>(s.nodes, WorkingSetOptions{budget, 16});
+  s.nodes =
+      std::make_shared<WorkingSet>(s.nodes, WorkingSetOptions{budget, 16, options.keep_expansions});
   return s;
 }
 

@@ -7,7 +7,9 @@
 namespace boxwood {
 
 struct SourceOptions {
-  double cache_mb = 0;  // working-set budget for stores; 0: unlimited
+  double cache_mb = 0;  // working-set budget; 0: unlimited
+  // False re-expands procedural surfaces for every ray (WorkingSetOptions).
+  bool keep_expansions = true;
 };
 
 // Throws std::runtime_error (SceneError, StoreError) with a one-line reason.

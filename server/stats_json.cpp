@@ -21,6 +21,7 @@ json cache_json(const CacheCounters& c) {
           {"store_reads", c.store_reads},
           {"store_bytes", c.store_bytes},
           {"expansions", c.expansions},
+          {"expand_s", static_cast<double>(c.expand_ns) * 1e-9},
           {"resident_bytes", c.resident_bytes},
           {"peak_bytes", c.peak_bytes},
           {"budget_bytes", c.budget_bytes}};

@@ -150,12 +150,13 @@ Block NodeStore::load(uint64_t cluster) {
   return b;
 }
 
-Scene open_store(const std::string& path, uint64_t budget_bytes) {
+Scene open_store(const std::string& path, uint64_t budget_bytes, bool keep_expansions) {
   NodeStoreOptions o;
   o.mmap = budget_bytes == 0;
   auto store = std::make_shared<NodeStore>(path, o);
   Scene s = store->scene();
-  s.nodes = std::make_shared<WorkingSet>(store, WorkingSetOptions{budget_bytes, 16});
+  s.nodes =
+      std::make_shared<WorkingSet>(store, WorkingSetOptions{budget_bytes, 16, keep_expansions});
   return s;
 }
 

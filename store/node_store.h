@@ -53,7 +53,8 @@ class NodeStore final : public BlockLoader {
 };
 
 // The scene in the store at `path`, its nodes behind a working set with this
-// budget (0: unlimited). Throws StoreError.
-Scene open_store(const std::string& path, uint64_t budget_bytes);
+// budget (0: unlimited), keeping expansions or not (WorkingSetOptions).
+// Throws StoreError.
+Scene open_store(const std::string& path, uint64_t budget_bytes, bool keep_expansions = true);
 
 }  // namespace boxwood

@@ -1,6 +1,7 @@
 #include "store/working_set.h"
 
 #include <bit>
+#include <chrono>
 
 #include "core/expander.h"
 #include "store/store_error.h"
@@ -27,7 +28,7 @@ size_t WorkingSet::KeyHash::operator()(const Key& k) const {
 }
 
 WorkingSet::WorkingSet(std::shared_ptr<BlockLoader> loader, WorkingSetOptions o)
-    : loader_(std::move(loader)), budget_(o.budget_bytes) {
+    : loader_(std::move(loader)), budget_(o.budget_bytes), keep_expansions_(o.keep_expansions) {
   size_t n = std::bit_ceil(static_cast<size_t>(std::max(o.shards, 1)));
   for (size_t i = 0; i < n; ++i) shards_.push_back(std::make_unique<Shard>());
 }
@@ -163,9 +164,21 @@ NodePtr WorkingSet::get(NodeId id) {
 }
 
 NodePtr WorkingSet::expand(NodeId id, const Node& deferred) {
+  auto timed_expand = [&] {
+    auto start = std::chrono::steady_clock::now();
+    Node n = expander(deferred.expander).expand(deferred);
+    expand_ns_ += static_cast<uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                            std::chrono::steady_clock::now() - start)
+                                            .count());
+    return n;
+  };
+  if (!keep_expansions_) {
+    discarded_expansions_++;
+    return std::make_shared<const Node>(timed_expand());
+  }
   std::shared_ptr<const Block> b = fetch({id, Space::Expanded}, [&] {
     Block block;
-    block.nodes.push_back(expander(deferred.expander).expand(deferred));
+    block.nodes.push_back(timed_expand());
     return block;
   });
   const Node* n = &b->nodes[0];
@@ -183,6 +196,8 @@ CacheCounters WorkingSet::cache_counters() const {
     c.store_bytes += sp->store_bytes;
     c.expansions += sp->expansions;
   }
+  c.expansions += discarded_expansions_.load();
+  c.expand_ns = expand_ns_.load();
   c.resident_bytes = resident_.load();
   c.peak_bytes = peak_.load();
   c.budget_bytes = budget_;

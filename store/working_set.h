@@ -44,6 +44,9 @@ class BlockLoader {
 struct WorkingSetOptions {
   uint64_t budget_bytes = 0;  // 0: unlimited
   int shards = 16;            // rounded up to a power of two
+  // False throws every expansion away once its ray is done (each ray
+  // subdivides again): the baseline that measures what keeping them is worth.
+  bool keep_expansions = true;
 };
 
 class WorkingSet final : public NodeSource {
@@ -100,9 +103,11 @@ class WorkingSet final : public NodeSource {
   std::shared_ptr<BlockLoader> loader_;
   std::shared_ptr<NodeSource> nodes_;
   uint64_t budget_;
+  bool keep_expansions_;
   std::vector<std::unique_ptr<Shard>> shards_;
   std::atomic<uint64_t> clock_{0};
   std::atomic<uint64_t> resident_{0}, peak_{0};
+  std::atomic<uint64_t> expand_ns_{0}, discarded_expansions_{0};
 };
 
 }  // namespace boxwood

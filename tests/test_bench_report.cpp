@@ -31,10 +31,13 @@ Table two_columns() {
 }
 
 // A render whose image is the value everywhere: its RMSE against value r is |v - r|.
+// Its first 8·v pixels are covered.
 RenderResult flat(double v) {
   RenderResult r;
   r.image = Image(4, 2);
   for (float& c : r.image.rgb) c = static_cast<float>(v);
+  r.coverage.assign(8, 0.f);
+  for (int p = 0; p < 8 && p < 8 * v; ++p) r.coverage[static_cast<size_t>(p)] = 1.f;
   r.counters.rays[0] = 8;
   return r;
 }
@@ -113,14 +116,29 @@ TEST(BenchLadder, ErrorsAreAgainstTheReferenceAndItIsRenderedOnce) {
   EXPECT_TRUE(rungs[2].reference);
   EXPECT_EQ(rungs[2].value, 1);
   EXPECT_EQ(rungs[2].rmse, 0);
-  EXPECT_EQ(rungs[0].differing, 0);  // 0.5 is under the threshold
-  EXPECT_EQ(rungs[1].differing, 1);  // 0.75 is over it, in every pixel
+  EXPECT_EQ(rungs[0].differing, 0);            // 0.5 is under the threshold
+  EXPECT_EQ(rungs[1].differing, 1);            // 0.75 is over it, in every pixel
+  EXPECT_DOUBLE_EQ(rungs[0].silhouette, 0.5);  // 4 of the reference's 8 covered pixels
+  EXPECT_DOUBLE_EQ(rungs[1].silhouette, 0.75);
+  EXPECT_EQ(rungs[2].silhouette, 0);
   EXPECT_EQ(rungs[0].rays, 8u);
 
   Table t = ladder_table(spec, rungs);
   ASSERT_EQ(t.rows.size(), 3u);
   EXPECT_DOUBLE_EQ(t.rows[2][t.column("time_ratio")], 1.0);
   EXPECT_DOUBLE_EQ(t.rows[1][t.column("differing_pct")], 100.0);
+  EXPECT_DOUBLE_EQ(t.rows[1][t.column("silhouette_pct")], 75.0);
+}
+
+TEST(BenchLadder, SilhouetteCountsPixelsCoveredInOneRenderOnly) {
+  // Covered means coverage >= 1/2; extra and missing pixels both count.
+  std::vector<float> ref = {1, 1, 0.5f, 0, 0}, a = {1, 0.49f, 1, 1, 0};
+  EXPECT_DOUBLE_EQ(silhouette_disagreement(a, ref), 2.0 / 3.0);
+  EXPECT_EQ(silhouette_disagreement(ref, ref), 0);
+  std::vector<float> empty = {0, 0};
+  EXPECT_EQ(silhouette_disagreement(empty, empty), 0);
+  EXPECT_EQ(silhouette_disagreement({1, 0}, empty), 1);
+  EXPECT_THROW(silhouette_disagreement({1}, empty), std::invalid_argument);
 }
 
 TEST(BenchLadder, AReferenceAmongTheValuesIsNotRenderedAgain) {
@@ -192,6 +210,33 @@ TEST(BenchPlot, ScriptNamesTheColumnsAndGnuplotDrawsAPng) {
   std::remove(png.c_str());
 }
 
+TEST(BenchCli, ToleranceLadderAndCoherenceReport) {
+  std::string out, path = temp_path("tol.csv");
+  ASSERT_EQ(run_cli("bench tol builtin:teapot --size 24x18 --tol-list 4,1 --reference-tol 0.5 "
+                    "--repeats 1 --csv " +
+                        path,
+                    &out),
+            0)
+      << out;
+  std::string text = slurp(path);
+  EXPECT_EQ(text.rfind("tol,time_s,time_ratio,rmse,differing_pct,silhouette_pct,mrays_s\n4,", 0),
+            0u)
+      << text;
+  EXPECT_NE(text.find("\n0.5,"), std::string::npos) << text;
+
+  ASSERT_EQ(run_cli("bench coherence builtin:teapot --size 24x18 --repeats 1 --csv " + path, &out),
+            0)
+      << out;
+  text = slurp(path);
+  EXPECT_EQ(text.rfind("kept,time_s,time_ratio,expansions,expansion_ratio,subdivision_s,"
+                       "subdivision_pct,other_pct\n1,",
+                       0),
+            0u)
+      << text;
+  EXPECT_NE(text.find("\n0,"), std::string::npos) << text;
+  std::remove(path.c_str());
+}
+
 TEST(BenchCli, WritesCsvAndRejectsBadInput) {
   std::string out, path = temp_path("cli.csv");
   ASSERT_EQ(run_cli("bench spp builtin:city --size 16x12 --spp-list 1,2 --reference-spp 4 "
@@ -201,7 +246,9 @@ TEST(BenchCli, WritesCsvAndRejectsBadInput) {
             0)
       << out;
   std::string text = slurp(path);
-  EXPECT_EQ(text.rfind("spp,time_s,time_ratio,rmse,differing_pct,mrays_s\n1,", 0), 0u) << text;
+  EXPECT_EQ(text.rfind("spp,time_s,time_ratio,rmse,differing_pct,silhouette_pct,mrays_s\n1,", 0),
+            0u)
+      << text;
   EXPECT_NE(text.find("\n4,"), std::string::npos) << text;
   std::remove(path.c_str());
 
@@ -211,7 +258,10 @@ TEST(BenchCli, WritesCsvAndRejectsBadInput) {
         "bench throughput builtin:city --threads-list 1.5",
         "bench spp builtin:city --csv /nonexistent-folder/x.csv",
         "bench lod builtin:city --plot out.jpg", "bench spp builtin:city --view nowhere --size 8x8",
-        "bench throughput builtin:city --repeats 0"}) {
+        "bench throughput builtin:city --repeats 0", "bench tol builtin:teapot --tol-list 1,0",
+        "bench tol builtin:teapot --reference-tol -1",
+        "bench coherence builtin:teapot --plot out.png",
+        "bench coherence builtin:teapot --tol 0"}) {
     EXPECT_NE(run_cli(bad, &out), 0) << bad;
     EXPECT_NE(out.find("error"), std::string::npos) << bad << ": " << out;
     EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << bad << ": " << out;

@@ -9,10 +9,12 @@
 
 #include "core/camera.h"
 #include "core/expander.h"
+#include "core/render.h"
 #include "core/trace.h"
 #include "scenes/src/bpt.h"
 #include "scenes/src/scene_json.h"
 #include "scenes/src/teapot_data.h"
+#include "store/working_set.h"
 
 namespace boxwood {
 namespace {
@@ -219,6 +221,37 @@ TEST(Patches, ExpandsOnlyPatchesTheRaysPierce) {
   EXPECT_GT(expanded, 0);
   EXPECT_LE(visible, 16);
   EXPECT_LE(expanded, visible);
+}
+
+// The image depends on neither the working set's budget (down to one far
+// below the expanded working set, which keeps evicting), nor the thread count,
+// nor whether expansions are kept at all; keeping them saves expansions.
+TEST(Patches, SameImageWhateverTheBudgetThreadsOrKeeping) {
+  Scene base = teapot_only();
+  RenderSettings rs;
+  rs.width = 96;
+  rs.height = 72;
+  auto render_with = [&](uint64_t budget, int threads, bool keep, CacheCounters* cache) {
+    Scene s = base;
+    s.nodes = std::make_shared<WorkingSet>(base.nodes, WorkingSetOptions{budget, 16, keep});
+    rs.threads = threads;
+    RenderResult r = render(s, view(s, "default"), rs);
+    *cache = s.nodes->cache_counters();
+    return r.image.rgb;
+  };
+  CacheCounters whole, tiny, other, discarded;
+  auto reference = render_with(0, 1, true, &whole);
+  EXPECT_GT(whole.expansions, 100u);
+  EXPECT_EQ(whole.evictions, 0u);
+  EXPECT_EQ(render_with(64 << 10, 2, true, &tiny), reference);
+  EXPECT_LT(tiny.budget_bytes, whole.peak_bytes / 10);
+  EXPECT_GT(tiny.evictions, 0u);
+  EXPECT_GT(tiny.expansions, whole.expansions);  // evicted branches are grown again
+  EXPECT_EQ(render_with(1 << 20, 8, true, &other), reference);
+  EXPECT_EQ(render_with(0, 2, false, &discarded), reference);
+  EXPECT_GT(discarded.expansions, 2 * whole.expansions);
+  EXPECT_EQ(discarded.resident_bytes, 0u);  // nothing was kept
+  EXPECT_GT(whole.expand_ns, 0u);
 }
 
 TEST(Bpt, MalformedFilesNameTheLine) {
