@@ -25,15 +25,9 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 load=$(cut -d' ' -f1-3 /proc/loadavg)
 
-# Runs one report; its command, as run, goes into the doc above its table.
-report() {  # NAME ARGS...
-  local name=$1
-  shift
-  local cmd=("$BOXWOOD" bench "$@" --plot "docs/img/foundation_$name.png")
-  echo "run_foundation: ${cmd[*]}" >&2
-  "${cmd[@]}" >"$work/$name.md"
-  printf '%s\n' "${cmd[*]}" >"$work/$name.cmd"
-}
+PREFIX=foundation
+# shellcheck source=bench/report_lib.sh
+source bench/report_lib.sh
 
 report throughput throughput "$SCENE" --size "$SIZE" --threads-list 1,2 --repeats "$REPEATS"
 report spp spp "$SCENE" --size "$SIZE" --spp-list 1,4,16 --reference-spp 64 --repeats "$REPEATS"
@@ -41,23 +35,7 @@ report lod lod "$SCENE" --size "$SIZE" --lod-list 0,0.5,1,2,4 --reference-lod 0 
 micro_cmd="$MICRO --benchmark_min_time=0.5"
 if [ -x "$MICRO" ]; then $micro_cmd 2>/dev/null | grep -E '^(Benchmark|BM_|-)' >"$work/micro.txt"; fi
 
-commit=$(git rev-parse --short HEAD 2>/dev/null || echo unknown)
-if [ -n "$(git status --porcelain -- core scenes server 2>/dev/null)" ]; then
-  commit="$commit (with uncommitted changes in core/scenes/server)"
-fi
-
-figure() {  # NAME TITLE
-  echo "### $2"
-  echo
-  echo '```sh'
-  cat "$work/$1.cmd"
-  echo '```'
-  echo
-  cat "$work/$1.md"
-  echo
-  echo "![$2](img/foundation_$1.png)"
-  echo
-}
+commit=$(commit_line)
 
 {
   echo "$HEADING"

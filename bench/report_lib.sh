@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# Shared by the bench/run_*.sh scripts that turn `boxwood bench` reports into a
+# section of docs/BENCHMARKS.md. Source it after setting BOXWOOD, PREFIX (the
+# plots' name prefix, docs/img/PREFIX_NAME.png) and work (a scratch folder).
+
+# Runs one report; its command, as run, goes into the doc above its table.
+# A report with a plot gets --plot docs/img/PREFIX_NAME.png.
+report() {  # NAME [--no-plot] ARGS...
+  local name=$1
+  shift
+  local plot=(--plot "docs/img/${PREFIX}_$name.png")
+  if [ "${1:-}" = --no-plot ]; then
+    plot=()
+    shift
+  fi
+  local cmd=("$BOXWOOD" bench "$@" "${plot[@]}")
+  echo "bench: ${cmd[*]}" >&2
+  "${cmd[@]}" >"$work/$name.md"
+  printf '%s\n' "${cmd[*]}" >"$work/$name.cmd"
+}
+
+# A '### TITLE' subsection: the command, the table and, if drawn, the plot.
+figure() {  # NAME TITLE
+  echo "### $2"
+  echo
+  echo '```sh'
+  cat "$work/$1.cmd"
+  echo '```'
+  echo
+  cat "$work/$1.md"
+  echo
+  if [ -f "docs/img/${PREFIX}_$1.png" ] && grep -q -- '--plot' "$work/$1.cmd"; then
+    echo "![$2](img/${PREFIX}_$1.png)"
+    echo
+  fi
+}
+
+# "abc1234", with a remark when the sources differ from it.
+commit_line() {
+  local commit
+  commit=$(git rev-parse --short HEAD 2>/dev/null || echo unknown)
+  if [ -n "$(git status --porcelain -- core scenes server store 2>/dev/null)" ]; then
+    commit="$commit (with uncommitted changes in core/scenes/server/store)"
+  fi
+  echo "$commit"
+}

@@ -1,0 +1,64 @@
+#!/usr/bin/env bash
+# The lazy-expansion benchmarks (issue 4): what keeping expansions is worth
+# (object-space coherence) on the teapot and the forest, with the share of the
+# time spent subdividing, and the teapot's tolerance ladder. Writes
+# docs/img/patches_tol.png and rewrites the '## Lazy expansion: patches and
+# trees (issue 4)' section of docs/BENCHMARKS.md.
+#
+#   bash bench/run_patches.sh          # takes about five minutes on 2 cores
+#   BOXWOOD=path/to/boxwood REPEATS=5 SIZE=320x240 bash bench/run_patches.sh
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+BOXWOOD=${BOXWOOD:-build/server/boxwood}
+REPEATS=${REPEATS:-3}
+SIZE=${SIZE:-640x480}
+DOC=${DOC:-docs/BENCHMARKS.md}
+HEADING='## Lazy expansion: patches and trees (issue 4)'
+
+if [ ! -x "$BOXWOOD" ]; then bash tools/build.sh; fi
+command -v gnuplot >/dev/null || { echo "run_patches: gnuplot is missing (bash tools/setup.sh)" >&2; exit 1; }
+mkdir -p docs/img
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+load=$(cut -d' ' -f1-3 /proc/loadavg)
+
+PREFIX=patches
+# shellcheck source=bench/report_lib.sh
+source bench/report_lib.sh
+
+report coherence --no-plot coherence builtin:teapot --size "$SIZE" --threads 1 --repeats "$REPEATS"
+report coherence_forest --no-plot coherence scenes/forest.json --size "$SIZE" --threads 1 \
+  --repeats "$REPEATS"
+report tol tol builtin:teapot --size "$SIZE" --tol-list 8,4,2,1,0.5,0.25 --reference-tol 0.1 \
+  --threads 2 --repeats "$REPEATS"
+
+{
+  echo "$HEADING"
+  echo
+  echo "Produced by \`bash bench/run_patches.sh\` on $(date -u '+%Y-%m-%d %H:%M UTC'), commit $(commit_line)."
+  echo
+  LOAD=$load bash bench/machine.sh
+  echo
+  echo "Every time is the best of $REPEATS render(s) of one process, compare ratios within one"
+  echo "table. The images of every pair of rows that must agree are checked bit for bit."
+  echo
+  figure coherence "Object-space coherence: the teapot"
+  echo "Row 1 keeps every expansion in the working set (unlimited budget), so neighbouring rays"
+  echo "reuse the sub-patches their neighbours made; row 0 (\`render --discard-expansions\`)"
+  echo "throws each away once its ray is done, so every ray subdivides from the patch down."
+  echo "The paper reports about 100:1 for bicubic surfaces and a split of about 40 % search and"
+  echo "40 % subdivision; the subdivision share here is the expanders' time over the render's."
+  echo
+  figure coherence_forest "Object-space coherence: the forest (procedural trees)"
+  figure tol "Subdivision tolerance: error against time"
+  echo "RMSE and pixels off are against the \`--tol 0.1\` image; silhouette off counts pixels"
+  echo "covered (coverage >= 1/2) in one image and not the other, over those covered in the"
+  echo "reference. A sub-patch stops subdividing once its box is under \`--tol\` pixel"
+  echo "footprints; between, the point-box carries the normal at the sub-patch's centre, which is"
+  echo "what the RMSE mostly measures."
+  echo
+} >"$work/section.md"
+
+bash bench/replace_section.sh "$DOC" "$HEADING" "$work/section.md"
+echo "run_patches: wrote $DOC and docs/img/patches_tol.png" >&2
