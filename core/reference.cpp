@@ -41,10 +41,11 @@ struct Enumerator {
 };
 
 // The hit of one instance, as the Tracer would record it.
-Hit instance_hit(const TerminalInstance& inst, double t) {
+Hit instance_hit(const TerminalInstance& inst, const Ray& world, double t) {
   Hit h;
   h.t = t;
-  h.normal = normalize(inst.world_to_local.transpose_vector(inst.node->normal));
+  Vec3 local_hit = transform(inst.world_to_local, world).at(t);
+  h.normal = normalize(inst.world_to_local.transpose_vector(shading_normal(*inst.node, local_hit)));
   h.geom_normal = normalize(inst.world_to_local.transpose_vector(geometric_normal(*inst.node)));
   h.material = inst.node->material;
   h.surface = inst.surface;
@@ -75,7 +76,7 @@ Hit ReferenceTracer::nearest(const Ray& world, double tmin, double tmax, uint64_
   for (const TerminalInstance& inst : instances_) {
     double t;
     if (inst.surface != exclude && instance_t(inst, world, tmin, tmax, &t) && t < best.t)
-      best = instance_hit(inst, t);
+      best = instance_hit(inst, world, t);
   }
   return best;
 }

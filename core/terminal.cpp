@@ -1,6 +1,7 @@
 #include "core/terminal.h"
 
 #include <cmath>
+#include <vector>
 
 namespace boxwood {
 
@@ -32,6 +33,48 @@ bool intersect_terminal(const Node& n, const Ray& r, double tmin, double tmax, d
   if (!inside_bounds(n.bounds, u, v, eu, ev)) return false;
   *t = th;
   return true;
+}
+
+Vec3 shading_normal(const Node& n, Vec3 p) {
+  if (n.params.size() != kNormalPlaneParams) return n.normal;
+  int k = flat_axis(n.half);
+  double u = p[(k + 1) % 3], v = p[(k + 2) % 3];
+  const double* q = n.params.data();
+  Vec3 s{q[0] + u * q[3] + v * q[6], q[1] + u * q[4] + v * q[7], q[2] + u * q[5] + v * q[8]};
+  double len = length(s);
+  return len > 0 ? s / len : n.normal;
+}
+
+void set_normal_plane(Node& n, std::span<const Vec3> corners, std::span<const Vec3> normals) {
+  int k = flat_axis(n.half);
+  if (k < 0 || corners.size() < 3 || corners.size() != normals.size()) return;
+  // Least squares for (n0, gu, gv), one normal component at a time: the
+  // normal equations AᵀA x = Aᵀb with rows (1, u, v), solved by Cramer's rule.
+  double m[3][3] = {}, rhs[3][3] = {};
+  for (size_t i = 0; i < corners.size(); ++i) {
+    double row[3] = {1, corners[i][(k + 1) % 3], corners[i][(k + 2) % 3]};
+    for (int a = 0; a < 3; ++a) {
+      for (int b = 0; b < 3; ++b) m[a][b] += row[a] * row[b];
+      for (int c = 0; c < 3; ++c) rhs[c][a] += row[a] * normals[i][c];
+    }
+  }
+  auto det3 = [](const double a[3][3]) {
+    return a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1]) -
+           a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0]) +
+           a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0]);
+  };
+  double det = det3(m);
+  double scale = m[1][1] * m[2][2];  // the face's extent, squared twice
+  if (!(std::fabs(det) > 1e-12 * scale * m[0][0])) return;
+  std::vector<double> q(kNormalPlaneParams);
+  for (int c = 0; c < 3; ++c)
+    for (int j = 0; j < 3; ++j) {
+      double a[3][3];
+      for (int r = 0; r < 3; ++r)
+        for (int s = 0; s < 3; ++s) a[r][s] = s == j ? rhs[c][r] : m[r][s];
+      q[3 * static_cast<size_t>(j) + static_cast<size_t>(c)] = det3(a) / det;
+    }
+  n.params = std::move(q);
 }
 
 Vec3 geometric_normal(const Node& n) {

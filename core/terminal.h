@@ -2,6 +2,8 @@
 // serves the hierarchy search and the brute-force reference, so the two can
 // differ only in which terminals they try.
 #pragma once
+#include <span>
+
 #include "core/node.h"
 
 namespace boxwood {
@@ -15,5 +17,20 @@ bool intersect_terminal(const Node& n, const Ray& r, double tmin, double tmax, d
 // The geometric normal in the node's frame: the flat axis for a flat box, else
 // the data's normal.
 Vec3 geometric_normal(const Node& n);
+
+// Interpolated vertex normals on a flat terminal: the normal varies linearly
+// over the face, n(u, v) = n0 + u·gu + v·gv in the face's coordinates (those
+// of intersect_terminal), held in `params` as n0, gu, gv (9 numbers).
+constexpr size_t kNormalPlaneParams = 9;
+
+// The shading normal (unit length) at local point p of a terminal: the normal
+// plane's value there, or the data's normal.
+Vec3 shading_normal(const Node& n, Vec3 p);
+
+// Fits the normal plane of a flat terminal to the normals at its corners
+// (points in the node's frame): exact for a triangle, least squares for a
+// polygon. Leaves the node as it is when the corners are collinear or the node
+// is not flat.
+void set_normal_plane(Node& n, std::span<const Vec3> corners, std::span<const Vec3> normals);
 
 }  // namespace boxwood

@@ -86,8 +86,9 @@ class Tracer {
   void search(Search& s, const Ray& world);
   void visit(Search& s, const Node& node, const Ray& r, const Frame& f, int depth);
   bool gather(Search& s, const Node& node, const Ray& r, size_t* begin);
+  // `local` is the ray in n's frame: where it meets n picks the shading normal.
   void record_surface(Search& s, double t, const Frame& f, int depth, const Node& n,
-                      Vec3 geom_local, double uncertainty);
+                      const Ray& local, Vec3 geom_local, double uncertainty);
   void record_summary(Search& s, double t, const Frame& f, int depth, const Summary& sum,
                       double size);
 

@@ -1,5 +1,6 @@
 #include "store/record.h"
 
+#include "core/terminal.h"
 #include "store/crc32.h"
 #include "store/format.h"
 
@@ -86,6 +87,8 @@ void put_node(Out& out, const Node& n, IdRemap remap) {
         out.f64(h.b);
         out.f64(h.c);
       }
+      out.varint(n.params.size());
+      for (double p : n.params) out.f64(p);
       break;
     case NodeKind::Deferred:
       out.varint(n.expander);
@@ -180,6 +183,11 @@ Node decode_node(ByteReader& in) {
         h.b = in.f64();
         h.c = in.f64();
       }
+      n.params.resize(get_count(in, 8, "parameter"));
+      for (double& p : n.params) p = in.f64();
+      if (!n.params.empty() && n.params.size() != kNormalPlaneParams)
+        in.fail("a terminal's normal plane has " + std::to_string(n.params.size()) +
+                " numbers, not " + std::to_string(kNormalPlaneParams));
       break;
     }
     case NodeKind::Deferred: {

@@ -90,7 +90,7 @@ TEST(MeshObj, RelativeIndicesNormalsAndDegenerateFaces) {
   EXPECT_TRUE(covers(s, 0.7, 0.2));
   EXPECT_TRUE(covers(s, 0.2, 0.7));
   EXPECT_FALSE(covers(s, 1.5, 0.0001));
-  // The file's normals shade the face (their mean, for now).
+  // The file's normals shade the face (here all the same).
   write_file("tilted.obj",
              "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0.6 0 0.8\nvn 0.6 0 0.8\nvn 0.6 0 0.8\n"
              "f 1//1 2//2 3//3\n");
@@ -99,6 +99,38 @@ TEST(MeshObj, RelativeIndicesNormalsAndDegenerateFaces) {
   EXPECT_NEAR(h.normal.x, 0.6, 1e-12);
   EXPECT_NEAR(h.normal.z, 0.8, 1e-12);
   EXPECT_NEAR(h.geom_normal.z, 1, 1e-12);
+}
+
+// Vertex normals are interpolated across the face: at a corner the shading
+// normal is that corner's, inside it is their barycentric blend (stores keep
+// the fitted plane: StoreFormat.RecordsRoundTripBitForBit).
+TEST(MeshObj, VertexNormalsAreInterpolated) {
+  Vec3 n[3] = {normalize({0.6, 0, 0.8}), normalize({0, 0.6, 0.8}), {0, 0, 1}};
+  std::string obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+  for (Vec3 v : n)
+    obj +=
+        "vn " + std::to_string(v.x) + " " + std::to_string(v.y) + " " + std::to_string(v.z) + "\n";
+  write_file("smooth.obj", obj + "f 1//1 2//2 3//3\n");
+  Scene s = mesh_scene(R"("file": "smooth.obj")");
+  auto normal_at = [&](double u, double v) {
+    Hit h = shoot(s, {u, v, 5}, {0, 0, -1});
+    EXPECT_TRUE(h.found()) << u << "," << v;
+    return h.normal;
+  };
+  auto expect_near = [](Vec3 a, Vec3 b, double tol) {
+    EXPECT_LT(length(a - b), tol) << a.x << " " << a.y << " " << a.z;
+  };
+  // Coordinates went through "%f": six digits.
+  expect_near(normal_at(1e-4, 1e-4), n[0], 1e-3);
+  expect_near(normal_at(1 - 2e-4, 1e-4), n[1], 1e-3);
+  expect_near(normal_at(1e-4, 1 - 2e-4), n[2], 1e-3);
+  Vec3 blend = normalize(n[0] * 0.5 + n[1] * 0.25 + n[2] * 0.25);
+  expect_near(normal_at(0.25, 0.25), blend, 1e-5);
+  // From below, the normal turns to the side the ray comes from.
+  Hit below = shoot(s, {0.25, 0.25, -5}, {0, 0, 1});
+  ASSERT_TRUE(below.found());
+  expect_near(below.normal, blend, 1e-5);  // the shader flips it against ng
+  EXPECT_NEAR(below.geom_normal.z, 1, 1e-12);
 }
 
 TEST(MeshObj, MaterialsComeFromTheMtlUnlessTheSceneMapsThem) {

@@ -136,10 +136,10 @@ TEST_F(BrokenStore, FlippedBytesInANodeRecord) {
 }
 
 TEST_F(BrokenStore, AnotherFormatVersion) {
-  std::string v2 = copy("v2.db");
-  sql(v2, "UPDATE meta SET value = '2' WHERE key = 'format_version'");
-  expect_one_line_error(render(v2), "format version 2");
-  expect_one_line_error(test::run_boxwood({"info", v2}, d_), "format version 2");
+  std::string v1 = copy("v1.db");  // before terminal records had normal planes
+  sql(v1, "UPDATE meta SET value = '1' WHERE key = 'format_version'");
+  expect_one_line_error(render(v1), "format version 1");
+  expect_one_line_error(test::run_boxwood({"info", v1}, d_), "format version 1");
 }
 
 TEST_F(BrokenStore, NotSqliteAtAll) {

@@ -6,6 +6,7 @@
 #include <cstring>
 #include <set>
 
+#include "core/terminal.h"
 #include "store/cluster_plan.h"
 #include "store/format.h"
 #include "store/record.h"
@@ -43,6 +44,8 @@ Node random_node(test::Rng& r, NodeKind kind, NodeId max_child) {
     int b = r.integer(0, 5);
     for (int i = 0; i < b; ++i)
       n.bounds.push_back({r.uniform(-1, 1), r.uniform(-1, 1), r.uniform(-1, 1)});
+    if (r.chance(0.5))  // a normal plane
+      for (size_t i = 0; i < kNormalPlaneParams; ++i) n.params.push_back(r.uniform(-2, 2));
   } else {
     n.expander = static_cast<uint32_t>(r.integer(1, 15));
     n.material = static_cast<uint32_t>(r.integer(0, 100));

@@ -5,6 +5,7 @@
 #include <optional>
 #include <unordered_map>
 
+#include "core/terminal.h"
 #include "scenes/src/mesh_faces.h"
 
 namespace boxwood {
@@ -173,20 +174,31 @@ class MeshItems final : public HierarchyItems {
   }
 
  private:
-  // Where the file gives normals, the face's shading normal is their mean
-  // (Node::normal, in the face's frame, on the side of its geometric normal;
-  // interpolating them across the face needs the tracer to pass the local hit
-  // point — see the report of issue 7).
+  // Where the file gives normals, they are interpolated across the face (its
+  // normal plane, core/terminal.h); their mean is the face's Node::normal, for
+  // summaries. Both are in the face's frame, on the side of its geometric normal.
   void shade_by_file_normals(uint32_t cell, const Part& p) {
+    auto to_node = p.def_to_node.inverse();  // normals map by its transpose
+    if (!to_node) return;
+    std::vector<Vec3> corners, normals;
     Vec3 mean{0, 0, 0};
     for (uint32_t k = cells_.begin[cell]; k < cells_.begin[cell + 1]; ++k) {
       uint32_t n = cells_.normals[k];
       if (n == kNoIndex) return;
-      mean += normalize((*cells_.file_normals)[n]);
+      Vec3 local = normalize(to_node->transpose_vector((*cells_.file_normals)[n]));
+      if (!is_finite(local)) return;
+      corners.push_back(p.def_to_node.point(cells_.points[cells_.corners[k]]));
+      normals.push_back(local);
+      mean += local;
     }
-    Vec3 local = normalize(p.def_to_node.vector(mean));
-    if (!(length(local) > 0.5)) return;  // normals that cancel out: keep the face's
-    graph_.at(p.node).normal = local.z < 0 ? -local : local;
+    if (!(length(mean) > 0.5)) return;  // normals that cancel out: keep the face's
+    Node& node = graph_.at(p.node);
+    Vec3 g = geometric_normal(node);
+    for (Vec3& n : normals)
+      if (dot(n, g) < 0) n = -n;
+    mean = normalize(mean);
+    node.normal = dot(mean, g) < 0 ? -mean : mean;
+    set_normal_plane(node, corners, normals);
   }
 
   static constexpr uint32_t kPlaced = 0x80000000u;
