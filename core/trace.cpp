@@ -131,14 +131,8 @@ void Tracer::record_summary(Search& s, double t, const Frame& f, int depth, cons
 
 bool Tracer::gather(Search& s, const Node& node, const Ray& r, size_t* begin) {
   *begin = scratch_.size();
-  uint64_t& tests = counters_.box_tests[static_cast<int>(s.type)];
-  for (uint32_t i = 0; i < node.edges.size(); ++i) {
-    const Edge& e = node.edges[i];
-    Ray c = transform(e.to_child, r);
-    Interval iv;
-    ++tests;
-    if (slab_test(e.child_half, c, s.tmin, s.tmax, &iv)) scratch_.push_back({c, iv.t0, i});
-  }
+  counters_.box_tests[static_cast<int>(s.type)] += node.edges.size();
+  gather_children(node.edges, r, s.tmin, s.tmax, scratch_);
   if (s.nearest) {
     std::sort(scratch_.begin() + static_cast<std::ptrdiff_t>(*begin), scratch_.end(),
               [](const Candidate& a, const Candidate& b) {

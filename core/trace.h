@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/gather.h"
 #include "core/scene.h"
 
 namespace boxwood {
@@ -77,11 +78,7 @@ class Tracer {
 
  private:
   struct Frame;
-  struct Candidate {
-    Ray ray;
-    double t0;
-    uint32_t edge;
-  };
+  using Candidate = ChildHit;
   struct Search;
   void search(Search& s, const Ray& world);
   void visit(Search& s, const Node& node, const Ray& r, const Frame& f, int depth);
