@@ -49,8 +49,18 @@ report tol tol builtin:teapot --size "$SIZE" --tol-list 8,4,2,1,0.5,0.25 --refer
   echo "throws each away once its ray is done, so every ray subdivides from the patch down."
   echo "The paper reports about 100:1 for bicubic surfaces and a split of about 40 % search and"
   echo "40 % subdivision; the subdivision share here is the expanders' time over the render's."
+  echo "The split matches the paper's; the ratio does not, because \`--tol 0.5\` subdivides until"
+  echo "a sub-patch is under half a pixel, so each leaf serves about one ray and keeping"
+  echo "expansions saves only the levels above the leaves, which neighbouring rays share. The"
+  echo "first kept render of a process is several times slower than the next ones (fresh heap"
+  echo "pages are first touched one by one, which is expensive in this VM; with"
+  echo "\`GLIBC_TUNABLES=glibc.malloc.hugetlb=1\` much less so): the best of 3 is the warm heap a"
+  echo "long-running server has."
   echo
   figure coherence_forest "Object-space coherence: the forest (procedural trees)"
+  echo "The trees share their branch variants, so kept, the whole forest is a few dozen"
+  echo "expansions; discarded, every ray rebuilds the branches it passes through."
+  echo
   figure tol "Subdivision tolerance: error against time"
   echo "RMSE and pixels off are against the \`--tol 0.1\` image; silhouette off counts pixels"
   echo "covered (coverage >= 1/2) in one image and not the other, over those covered in the"
