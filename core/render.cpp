@@ -10,6 +10,8 @@
 #include <mutex>
 #include <numeric>
 #include <stdexcept>
+#include <thread>
+#include <vector>
 
 #include "core/camera.h"
 #include "core/shade.h"
@@ -56,6 +58,35 @@ void check(const RenderSettings& s) {
   if (s.threads < 0) throw std::invalid_argument("threads must be >= 0");
   if (!(s.tol_px > 0) || !std::isfinite(s.tol_px))
     throw std::invalid_argument("tol must be a finite number > 0");
+}
+
+}  // namespace
+
+namespace {
+
+// Runs tile(0) .. tile(count - 1) on `threads` threads. oneTBB schedules them;
+// under ThreadSanitizer plain threads take tiles from a counter instead,
+// because Debian's libtbb is not instrumented and the checker, blind to the
+// hand-offs inside it, would report every task's reads as races. Each tile
+// writes only its own pixels and counters, so the image is the same either way.
+template <class Tile>
+void for_each_tile(int count, int threads, const Tile& tile) {
+#if defined(__SANITIZE_THREAD__)
+  std::atomic<int> next{0};
+  std::vector<std::thread> pool;
+  for (int t = 0; t < threads; ++t)
+    pool.emplace_back([&] {
+      for (int i = next++; i < count; i = next++) tile(i);
+    });
+  for (std::thread& th : pool) th.join();
+#else
+  tbb::task_arena arena(threads);
+  arena.execute([&] {
+    tbb::parallel_for(tbb::blocked_range<int>(0, count, 1), [&](const tbb::blocked_range<int>& r) {
+      for (int t = r.begin(); t != r.end(); ++t) tile(t);
+    });
+  });
+#endif
 }
 
 }  // namespace
@@ -125,12 +156,7 @@ RenderResult render(const Scene& scene, const View& view, const RenderSettings& 
   };
 
   int threads = s.threads > 0 ? s.threads : tbb::this_task_arena::max_concurrency();
-  tbb::task_arena arena(threads);
-  arena.execute([&] {
-    tbb::parallel_for(tbb::blocked_range<int>(0, tiles, 1), [&](const tbb::blocked_range<int>& r) {
-      for (int t = r.begin(); t != r.end(); ++t) render_tile(t);
-    });
-  });
+  for_each_tile(tiles, threads, render_tile);
   if (stop) throw std::runtime_error("render cancelled");
   for (const TraceCounters& c : per_tile) result.counters.add(c);
   result.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
