@@ -2,11 +2,14 @@
 
 #include <cmath>
 
+#include "core/vdb_leaf.h"
+
 namespace boxwood {
 
 bool intersect_terminal(const Node& n, const Ray& r, double tmin, double tmax, double* t) {
   int k = flat_axis(n.half);
   if (k < 0) {
+    if (is_refined_cell(n)) return intersect_voxel_cell(n, r, tmin, tmax, t);
     Interval iv;
     if (!slab_test(n.half, r, -kInfinity, kInfinity, &iv)) return false;
     if (iv.t0 < tmin || iv.t0 > tmax) return false;
@@ -32,6 +35,14 @@ bool intersect_terminal(const Node& n, const Ray& r, double tmin, double tmax, d
   if (!inside_bounds(n.bounds, u, v, eu, ev)) return false;
   *t = th;
   return true;
+}
+
+Vec3 surface_normal(const Node& n, const Ray& r, double t) {
+  return is_refined_cell(n) ? voxel_cell_normal(n, r.at(t)) : n.normal;
+}
+
+double terminal_uncertainty(const Node& n, const Ray& r) {
+  return is_voxel_cell(n) ? 2 * length(n.half) / length(r.d) : 0.0;
 }
 
 Vec3 geometric_normal(const Node& n) {

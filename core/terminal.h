@@ -12,6 +12,14 @@ namespace boxwood {
 // it without a hit, so a ray leaving a surface cannot hit that surface again.
 bool intersect_terminal(const Node& n, const Ray& r, double tmin, double tmax, double* t);
 
+// The shading normal at the hit at t: the data's normal, or for a refined
+// voxel cell the field's gradient there.
+Vec3 surface_normal(const Node& n, const Ray& r, double t);
+
+// How far the surface may be from the hit, in the units of t: 0 for exact
+// terminals, the box's diagonal for a voxel cell (secondary rays clear it).
+double terminal_uncertainty(const Node& n, const Ray& r);
+
 // The geometric normal in the node's frame: the flat axis for a flat box, else
 // the data's normal.
 Vec3 geometric_normal(const Node& n);

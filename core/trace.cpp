@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "core/terminal.h"
+#include "core/vdb_leaf.h"
 
 namespace boxwood {
 
@@ -92,12 +93,12 @@ double Tracer::transmittance(RayType type, const Ray& world, double tmin, double
 }
 
 void Tracer::record_surface(Search& s, double t, const Frame& f, int depth, const Node& n,
-                            Vec3 geom_local, double uncertainty) {
+                            Vec3 normal_local, Vec3 geom_local, double uncertainty) {
   if (s.nearest) {
     if (t >= s.best.t) return;
     s.best.t = t;
     s.tmax = t;
-    s.best.normal = f.normal_to_world(n.kind == NodeKind::Terminal ? n.normal : n.summary.normal);
+    s.best.normal = f.normal_to_world(normal_local);
     s.best.geom_normal = f.normal_to_world(geom_local);
     s.best.material = n.material;
     s.best.surface = f.path;
@@ -154,8 +155,12 @@ void Tracer::visit(Search& s, const Node& node, const Ray& r, const Frame& f, in
                              " levels (a cycle?)");
   if (node.kind == NodeKind::Terminal) {
     double t;
-    if (f.path != s.exclude && intersect_terminal(node, r, s.tmin, s.tmax, &t))
-      record_surface(s, t, f, depth, node, geometric_normal(node), 0);
+    if (f.path != s.exclude && intersect_terminal(node, r, s.tmin, s.tmax, &t)) {
+      if (s.nearest && t >= s.best.t) return;
+      Vec3 normal = surface_normal(node, r, t);
+      Vec3 geom = is_refined_cell(node) ? normal : geometric_normal(node);
+      record_surface(s, t, f, depth, node, normal, geom, terminal_uncertainty(node, r));
+    }
     return;
   }
   if (node.kind == NodeKind::Deferred)
@@ -192,7 +197,8 @@ void Tracer::visit(Search& s, const Node& node, const Ray& r, const Frame& f, in
       // so the box is the point-box the paper's subdivision ends at.
       if (s.fp.tol_px > 0 && size < s.fp.tol_px * footprint) {
         if (cf.path != s.exclude && c.t0 > s.tmin)
-          record_surface(s, c.t0, cf, depth + 1, *child, child->summary.normal, size);
+          record_surface(s, c.t0, cf, depth + 1, *child, child->summary.normal,
+                         child->summary.normal, size);
         continue;
       }
       hold = scene_.nodes->expand(e.child, *child);

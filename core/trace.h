@@ -87,7 +87,7 @@ class Tracer {
   void visit(Search& s, const Node& node, const Ray& r, const Frame& f, int depth);
   bool gather(Search& s, const Node& node, const Ray& r, size_t* begin);
   void record_surface(Search& s, double t, const Frame& f, int depth, const Node& n,
-                      Vec3 geom_local, double uncertainty);
+                      Vec3 normal_local, Vec3 geom_local, double uncertainty);
   void record_summary(Search& s, double t, const Frame& f, int depth, const Summary& sum,
                       double size);
 

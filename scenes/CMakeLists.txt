@@ -17,3 +17,7 @@ target_sources(boxwood_scenes PRIVATE src/mesh.cpp src/mesh_obj.cpp src/mesh_glt
   src/auto_hierarchy.cpp src/auto_share.cpp src/icosphere.cpp)
 target_link_libraries(boxwood_scenes PRIVATE tinyobjloader::tinyobjloader_double TinyGLTF::TinyGLTF
   PkgConfig::STB)
+
+# OpenVDB grids (issue 5): only src/vdb_import.cpp includes OpenVDB's headers.
+target_sources(boxwood_scenes PRIVATE src/vdb_import.cpp)
+target_link_libraries(boxwood_scenes PRIVATE OpenVDB::openvdb)

@@ -4,6 +4,9 @@
 #include <fstream>
 #include <map>
 
+#include "core/patch_expander.h"
+#include "core/tree_expander.h"
+#include "core/vdb_leaf.h"
 #include "store/format.h"
 #include "store/record.h"
 #include "store/sqlite_db.h"
@@ -151,6 +154,10 @@ Block NodeStore::load(uint64_t cluster) {
 }
 
 Scene open_store(const std::string& path, uint64_t budget_bytes, bool keep_expansions) {
+  // A store's deferred nodes name their expanders; nothing else registers them.
+  register_patch_expander();
+  register_tree_expander();
+  register_vdb_expander();
   NodeStoreOptions o;
   o.mmap = budget_bytes == 0;
   auto store = std::make_shared<NodeStore>(path, o);

@@ -105,10 +105,42 @@ json teapot_scene(const std::map<std::string, std::string>& opts) {
   })");
 }
 
+// A level set made with OpenVDB's tools (vdb_import.cpp) on a floor.
+json vdb_scene(const std::map<std::string, std::string>& opts) {
+  json def = {{"type", "vdb"}, {"file", "builtin:vdb"}, {"material", "clay"}};
+  for (const auto& [k, v] : opts) {
+    if (k == "coarse")  // voxels 2^coarse times the finest's
+      def["voxel"] = 0.02 * std::pow(2.0, integer("vdb", k, v, 0, 4));
+    else if (k == "refined")
+      def["accuracy"] = integer("vdb", k, v, 0, 1) == 1 ? "refined" : "box";
+    else
+      throw SceneError("builtin:vdb: unknown option '" + k + "' (coarse, refined)");
+  }
+  json s = json::parse(R"({
+    "name": "vdb",
+    "materials": {
+      "clay": {"diffuse": [0.78, 0.52, 0.36], "specular": 0.35, "shininess": 30},
+      "floor": {"diffuse": [0.40, 0.42, 0.45]}
+    },
+    "definitions": {"floor": {"type": "rect", "size": [10, 10], "material": "floor"}},
+    "root": [{"ref": "shape"}, {"ref": "floor", "transform": [{"translate": [0, 0, -1.6]}]}],
+    "lights": [{"type": "point", "position": [-4, -6, 7], "color": [0.9, 0.88, 0.82]}],
+    "ambient": [0.15, 0.15, 0.17],
+    "background": [0.05, 0.06, 0.08],
+    "effects": {"shadows": true, "max_depth": 2},
+    "views": {
+      "default": {"eye": [3.2, -5.2, 2.6], "look": [0, 0, 0], "fov": 40},
+      "near": {"eye": [-2.6, -3.0, 1.4], "look": [-0.5, -0.4, 0.3], "fov": 30}
+    }
+  })");
+  s["definitions"]["shape"] = def;
+  return s;
+}
+
 }  // namespace
 
 std::vector<std::string> builtin_names() {
-  return {"city", "teapot"};
+  return {"city", "teapot", "vdb"};
 }
 
 Scene load_builtin(const std::string& spec, GraphSink* sink) {
@@ -123,6 +155,11 @@ Scene load_builtin(const std::string& spec, GraphSink* sink) {
   }
   if (name == "teapot")
     return load_scene_text(teapot_scene(opts).dump(), "builtin:teapot", ".", sink);
+  if (name == "vdb") {
+    Scene s = load_scene_text(vdb_scene(opts).dump(), "builtin:" + spec, ".", sink);
+    s.name = "vdb";
+    return s;
+  }
   std::string known;
   for (const auto& n : builtin_names()) known += (known.empty() ? "" : ", ") + n;
   throw SceneError("builtin:" + name + ": no such built-in scene (have: " + known + ")");

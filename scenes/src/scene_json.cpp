@@ -12,8 +12,9 @@
 #include "core/tree_expander.h"
 #include "scenes/src/bpt.h"
 #include "scenes/src/city.h"
-#include "scenes/src/teapot_data.h"
 #include "scenes/src/mesh_definition.h"
+#include "scenes/src/teapot_data.h"
+#include "scenes/src/vdb_import.h"
 
 namespace boxwood {
 
@@ -311,18 +312,33 @@ Part SceneReader::build(const json& def, const std::string& w) {
       return add_tree(*builder_, t);
     }
     if (type == "mesh") {
-      MeshContext mc{*graph_, *builder_, base_dir_,
-                     [&](const std::string& n) { return material(n, w + ".material"); },
-                     [this](const std::string& n, const Material& m) {
-                       return generated_material(n, m);
-                     }};
+      MeshContext mc{
+          *graph_, *builder_, base_dir_,
+          [&](const std::string& n) { return material(n, w + ".material"); },
+          [this](const std::string& n, const Material& m) { return generated_material(n, m); }};
       MeshStats stats;
       Part p = build_mesh_definition(def, mc, &stats);
       merged_ += stats.merged;
       return p;
     }
-    if (type == "vdb")
-      fail(w + ".type", "definition type '" + type + "' is not supported by this build yet");
+    if (type == "vdb") {
+      only_keys(def, w, {"type", "file", "grid", "material", "accuracy", "voxel"});
+      if (!def.contains("file")) fail(w, "a vdb definition needs \"file\" (a .vdb file)");
+      VdbDefinition v;
+      v.file = string(def["file"], w + ".file");
+      if (v.file != "builtin:vdb" && v.file.front() != '/') v.file = base_dir_ + "/" + v.file;
+      if (def.contains("grid")) v.grid = string(def["grid"], w + ".grid");
+      if (def.contains("accuracy")) {
+        std::string a = string(def["accuracy"], w + ".accuracy");
+        if (a != "box" && a != "refined") fail(w + ".accuracy", "expected \"box\" or \"refined\"");
+        v.accuracy = a == "box" ? VdbAccuracy::Box : VdbAccuracy::Refined;
+      }
+      if (def.contains("voxel") && v.file != "builtin:vdb")
+        fail(w + ".voxel", "only builtin:vdb takes a voxel size (a file has its own)");
+      v.voxel = number_or(def, "voxel", v.voxel, w);
+      v.material = material_of(def, w);
+      return add_vdb_level_set(*builder_, v);
+    }
   } catch (const std::invalid_argument& e) {
     fail(w, e.what());
   }

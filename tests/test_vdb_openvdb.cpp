@@ -1,0 +1,251 @@
+// Level sets against OpenVDB itself: hits agree with its LevelSetRayIntersector
+// under uniform, non-uniform and general affine transforms, and bad .vdb input
+// is refused by the real binary with one clear line. The one test file that
+// includes OpenVDB (its headers are heavy).
+#include <gtest/gtest.h>
+#include <openvdb/io/File.h>
+#include <openvdb/openvdb.h>
+#include <openvdb/tools/Composite.h>
+#include <openvdb/tools/LevelSetSphere.h>
+#include <openvdb/tools/RayIntersector.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "core/trace.h"
+#include "scenes/src/scene_json.h"
+#include "store/working_set.h"
+#include "tests/support.h"
+
+namespace boxwood {
+namespace {
+
+namespace fs = std::filesystem;
+using openvdb::FloatGrid;
+
+fs::path temp_dir(const std::string& name) {
+  fs::path d =
+      fs::temp_directory_path() / ("boxwood_vdb_" + std::to_string(::getpid()) + "_" + name);
+  fs::create_directories(d);
+  return d;
+}
+
+// Two spheres joined, a third taken out: concave parts and a crease.
+FloatGrid::Ptr test_shape() {
+  openvdb::initialize();
+  constexpr float kVoxel = 0.05f, kWidth = 3;
+  auto a = openvdb::tools::createLevelSetSphere<FloatGrid>(1.0f, {0, 0, 0}, kVoxel, kWidth);
+  auto b =
+      openvdb::tools::createLevelSetSphere<FloatGrid>(0.6f, {0.9f, 0.2f, 0.3f}, kVoxel, kWidth);
+  auto c =
+      openvdb::tools::createLevelSetSphere<FloatGrid>(0.5f, {-0.5f, -0.7f, 0.4f}, kVoxel, kWidth);
+  openvdb::tools::csgUnion(*a, *b);
+  openvdb::tools::csgDifference(*a, *c);
+  a->setGridClass(openvdb::GRID_LEVEL_SET);
+  a->setName("surface");
+  return a;
+}
+
+openvdb::math::Transform::Ptr vdb_transform(const Affine& a) {
+  openvdb::Mat4d m = openvdb::Mat4d::identity();
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) m(c, r) = a.m[r][c];  // OpenVDB: row vectors
+    m(3, r) = a.m[r][3];
+  }
+  return openvdb::math::Transform::createLinearTransform(m);
+}
+
+void write_grids(const std::string& path, openvdb::GridPtrVec grids) {
+  openvdb::io::File(path).write(grids);
+}
+
+struct Agreement {
+  int rays = 0, silhouette = 0, compared = 0, agree = 0, both = 0;
+  int within = 0;  // hits within the distance bound (index-space voxels)
+  double max_err = 0;
+};
+
+// Random rays at the shape, through Boxwood (grid placed by `index_to_world`)
+// and through OpenVDB's intersector in index space; distances in voxels.
+Agreement compare(const std::string& accuracy, const Affine& index_to_world, double bound) {
+  fs::path dir = temp_dir("agree");
+  FloatGrid::Ptr grid = test_shape();
+  FloatGrid::Ptr placed = grid->deepCopy();
+  placed->setTransform(vdb_transform(index_to_world));
+  std::string file = (dir / "shape.vdb").string();
+  write_grids(file, {placed});
+  std::string text = R"({"definitions": {"g": {"type": "vdb", "file": ")" + file +
+                     R"(", "accuracy": ")" + accuracy + R"("}}, "root": [{"ref": "g"}]})";
+  Scene s = load_scene_text(text, "test", dir.string());
+  s.nodes = std::make_shared<WorkingSet>(s.nodes, WorkingSetOptions{0, 16, true});
+  fs::remove_all(dir);
+
+  // The intersector on the same tree, voxel size 1: its world is our index space.
+  grid->setTransform(openvdb::math::Transform::createLinearTransform(1.0));
+  openvdb::tools::LevelSetRayIntersector<FloatGrid> lsri(*grid);
+  auto vdb_hit = [&](Vec3 o, Vec3 d, Vec3* p) {
+    openvdb::math::Ray<double> ray({o.x, o.y, o.z}, {d.x, d.y, d.z});
+    openvdb::Vec3d xyz;
+    if (!lsri.intersectsIS(ray, xyz)) return false;
+    *p = {xyz.x(), xyz.y(), xyz.z()};
+    return true;
+  };
+  Affine world_to_index = *index_to_world.inverse();
+  TraceCounters counters;
+  Tracer tracer(s, counters);
+  test::Rng rng(5);
+  Agreement a;
+  const Vec3 centre{0, 0, 0};    // of the shape, in index space
+  constexpr double kReach = 60;  // index units: the shape is ~40 voxels across
+  for (a.rays = 0; a.rays < 3000; ++a.rays) {
+    Vec3 oi = centre + rng.unit_vector() * kReach;
+    Vec3 target = rng.in_box({-24, -24, -24}, {24, 24, 24});
+    Vec3 di = normalize(target - oi);
+    Vec3 pv;
+    bool hv = vdb_hit(oi, di, &pv);
+    // Within one voxel of the silhouette: a ray one voxel aside disagrees.
+    Vec3 u = normalize(cross(di, std::fabs(di.x) < 0.9 ? Vec3{1, 0, 0} : Vec3{0, 1, 0}));
+    Vec3 v = cross(di, u);
+    bool near_edge = false;
+    for (Vec3 off : {u, -u, v, -v}) {
+      Vec3 dummy;
+      if (vdb_hit(oi + off, di, &dummy) != hv) near_edge = true;
+    }
+    if (near_edge) {
+      ++a.silhouette;
+      continue;
+    }
+    Vec3 ow = index_to_world.point(oi), dw = index_to_world.vector(di);
+    double scale = length(dw);
+    Hit h = tracer.nearest(RayType::Primary, {ow, dw / scale}, 0, kInfinity, Footprint{});
+    ++a.compared;
+    if (h.found() != hv) continue;
+    ++a.agree;
+    if (!hv) continue;
+    ++a.both;
+    Vec3 pb = world_to_index.point(ow + dw / scale * h.t);
+    double err = length(pb - pv);
+    a.max_err = std::max(a.max_err, err);
+    if (err <= bound) ++a.within;
+  }
+  return a;
+}
+
+void expect_agreement(const std::string& accuracy, const Affine& t, double bound) {
+  Agreement a = compare(accuracy, t, bound);
+  SCOPED_TRACE(accuracy);
+  EXPECT_GT(a.both, 1000);  // enough hits to say something
+  EXPECT_LT(a.silhouette, a.rays / 5);
+  EXPECT_GE(a.agree, 0.999 * a.compared) << a.agree << " of " << a.compared;
+  EXPECT_GE(a.within, 0.999 * a.both)
+      << a.within << " of " << a.both << " within " << bound << " voxels, worst " << a.max_err;
+  std::printf(
+      "%s: %d rays, %d near the silhouette, %d/%d agree, %d/%d within %.2f voxel, worst %.3f\n",
+      accuracy.c_str(), a.rays, a.silhouette, a.agree, a.compared, a.within, a.both, bound,
+      a.max_err);
+}
+
+Affine uniform() {
+  return Affine::scale({0.05, 0.05, 0.05});
+}
+Affine non_uniform() {
+  return compose(Affine::translate({3, -1, 2}), Affine::scale({0.03, 0.07, 0.05}));
+}
+Affine general_affine() {
+  Affine shear;
+  shear.m[0][1] = 0.4;
+  shear.m[1][2] = -0.25;
+  return compose(Affine::translate({-2, 5, 1}),
+                 compose(Affine::rotate(normalize(Vec3{1, 2, 3}), 37),
+                         compose(shear, Affine::scale({0.04, 0.06, 0.05}))));
+}
+
+TEST(VdbOpenvdb, BoxHitsAgreeWithLevelSetRayIntersector) {
+  for (const Affine& t : {uniform(), non_uniform(), general_affine()})
+    expect_agreement("box", t, 1.0);
+}
+
+TEST(VdbOpenvdb, RefinedHitsAgreeWithinATenthOfAVoxel) {
+  for (const Affine& t : {uniform(), non_uniform(), general_affine()})
+    expect_agreement("refined", t, 0.1);
+}
+
+// Bad .vdb input through the real binary: non-zero exit, one line naming it.
+class VdbCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = temp_dir(::testing::UnitTest::GetInstance()->current_test_info()->name());
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string path(const std::string& n) const { return (dir_ / n).string(); }
+
+  std::string scene(const std::string& file, const std::string& grid) const {
+    std::string p = path("scene.json");
+    std::ofstream(p) << R"({"definitions": {"g": {"type": "vdb", "file": ")" << file
+                     << R"(", "grid": ")" << grid << R"("}}, "root": [{"ref": "g"}]})";
+    return p;
+  }
+
+  void expect_refused(const std::string& scene_file, const std::string& want) const {
+    std::string cmd = "exec " + std::string(BOXWOOD_BIN) + " render " + scene_file + " -o " +
+                      path("x.png") + " --size 16x16 >/dev/null 2>" + path("err") + " </dev/null";
+    int status = std::system(cmd.c_str());
+    std::ifstream in(path("err"));
+    std::stringstream ss;
+    ss << in.rdbuf();
+    std::string err = ss.str();
+    SCOPED_TRACE(want);
+    ASSERT_TRUE(WIFEXITED(status)) << "killed by a signal";
+    EXPECT_NE(WEXITSTATUS(status), 0);
+    EXPECT_LT(WEXITSTATUS(status), 126);
+    ASSERT_FALSE(err.empty());
+    EXPECT_EQ(err.find('\n'), err.size() - 1) << "more than one line:\n" << err;
+    EXPECT_NE(err.find(want), std::string::npos) << err;
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(VdbCli, NotAVdbFile) {
+  std::ofstream(path("fake.vdb")) << "this is not a grid\n";
+  expect_refused(scene(path("fake.vdb"), "surface"), "fake.vdb: not a VDB file");
+}
+
+TEST_F(VdbCli, MissingGridListsTheNames) {
+  FloatGrid::Ptr g = test_shape();
+  auto other = FloatGrid::create(0.0f);
+  other->setName("density");
+  write_grids(path("two.vdb"), {g, other});
+  expect_refused(scene(path("two.vdb"), "velocity"),
+                 "no grid named 'velocity' (the file has 'surface', 'density')");
+}
+
+TEST_F(VdbCli, UnsupportedValueType) {
+  openvdb::initialize();
+  auto v = openvdb::Vec3SGrid::create();
+  v->setName("vel");
+  v->tree().setValue({1, 2, 3}, openvdb::Vec3s(1, 0, 0));
+  write_grids(path("vel.vdb"), {v});
+  expect_refused(scene(path("vel.vdb"), "vel"), "value type 'vec3s'");
+}
+
+TEST_F(VdbCli, FogGridAsLevelSet) {
+  openvdb::initialize();
+  auto fog = FloatGrid::create(0.0f);
+  fog->setName("density");
+  fog->setGridClass(openvdb::GRID_FOG_VOLUME);
+  fog->tree().setValue({0, 0, 0}, 1.0f);
+  write_grids(path("fog.vdb"), {fog});
+  expect_refused(scene(path("fog.vdb"), "density"), "is a fog volume, not a level set");
+}
+
+TEST_F(VdbCli, MissingFile) {
+  expect_refused(scene(path("nowhere.vdb"), "surface"), "nowhere.vdb: cannot open");
+}
+
+}  // namespace
+}  // namespace boxwood
