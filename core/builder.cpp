@@ -72,6 +72,14 @@ Part GraphBuilder::point_box(Vec3 centre, Vec3 half, Vec3 normal, uint32_t mater
   return p;
 }
 
+Part GraphBuilder::terminal_box(Node n, Vec3 centre, double area) {
+  if (!is_finite(centre) || !is_finite(n.half) || n.half.x < 0 || n.half.y < 0 || n.half.z < 0)
+    throw std::invalid_argument("a terminal box needs a finite centre and half-sizes");
+  Part p = terminal(std::move(n), area);
+  p.def_to_node = Affine::translate(-centre);
+  return p;
+}
+
 Part GraphBuilder::polygon(std::span<const Vec3> pts, uint32_t material, double widen) {
   Affine def_to_node;
   double area;

@@ -54,6 +54,9 @@ class GraphBuilder {
   // A terminal point-box: a solid box of the given half-size at `centre`
   // whose surface has normal `normal`.
   Part point_box(Vec3 centre, Vec3 half, Vec3 normal, uint32_t material);
+  // A terminal carrying data of its own (a fog brick): its box is n.half
+  // centred at `centre` of its definition frame.
+  Part terminal_box(Node n, Vec3 centre, double area);
   // A closed w×d×h cuboid centred at the origin, outward normals; its opposite
   // faces share one rectangle node.
   Part cuboid(Vec3 size, uint32_t material);

@@ -11,6 +11,7 @@ struct EffectPlan {
   bool reflection = false;  // asked for, and some material has k_r > 0
   bool refraction = false;  // asked for, and some material has k_t > 0
   int max_depth = 0;        // recursion limit for reflection and refraction
+  bool volumes = false;     // asked for, and some material is a medium (extinction > 0)
 };
 
 EffectPlan plan_effects(const Scene& scene);

@@ -23,6 +23,7 @@ struct Effects {
   bool reflection = false;
   bool refraction = false;
   int max_depth = 5;
+  bool volumes = true;  // fog volumes (only scenes with a medium pay for them)
 };
 
 struct NodeCounts {
@@ -30,8 +31,8 @@ struct NodeCounts {
   uint64_t terminal_stored = 0;     // distinct terminal nodes
   uint64_t terminal_instanced = 0;  // terminal leaves of the unfolded tree (saturates)
   uint64_t edges = 0;
-  uint64_t bytes = 0;               // memory of the distinct nodes
-  int depth = 0;                    // longest root→leaf path, in edges
+  uint64_t bytes = 0;   // memory of the distinct nodes
+  int depth = 0;        // longest root→leaf path, in edges
   uint64_t merged = 0;  // nodes automatic sharing stored once instead of again (mesh import)
 };
 

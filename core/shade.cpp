@@ -59,7 +59,46 @@ Color Shader::direct(const Material& m, Vec3 p, Vec3 n, Vec3 ng, Vec3 view, uint
 
 Color Shader::trace(RayType type, const Ray& ray, const Footprint& fp, int depth,
                     uint64_t exclude) {
-  Hit h = tracer_.nearest(type, ray, 0, kInfinity, fp, exclude);
+  if (!plan_.volumes) return trace_surface(type, ray, fp, depth, exclude, nullptr, nullptr);
+  std::vector<VolumeStep> steps;
+  double hit_t;
+  Color c = trace_surface(type, ray, fp, depth, exclude, &steps, &hit_t);
+  return steps.empty() ? c : through_media(ray, steps, hit_t, c, fp);
+}
+
+Color Shader::through_media(const Ray& ray, std::vector<VolumeStep>& steps, double hit_t,
+                            Color behind, const Footprint& fp) {
+  // In order along the ray; equal t keep the search's (deterministic) order.
+  std::stable_sort(steps.begin(), steps.end(),
+                   [](const VolumeStep& a, const VolumeStep& b) { return a.t < b.t; });
+  double through = 1;
+  Color light_sum{0, 0, 0};
+  for (const VolumeStep& st : steps) {
+    if (st.t >= hit_t || through < 1e-4) break;
+    double absorbed = 1 - std::exp(-st.optical_depth);
+    const Material& m = scene_.materials.at(st.material);
+    Vec3 p = ray.at(st.t);
+    Color in = scene_.ambient * m.ambient;
+    for (const Light& light : scene_.lights) {
+      bool point = light.kind == LightKind::Point;
+      Vec3 l = point ? light.position - p : -light.direction;
+      double dist = point ? length(l) : kInfinity;
+      if (length(l) == 0) continue;
+      double visible = 1;
+      if (plan_.shadows && light.shadows && through * absorbed > 1e-3)
+        visible = tracer_.transmittance(RayType::Shadow, {p, normalize(l)}, 0, dist, fp, 0);
+      in += light.color * visible;
+    }
+    light_sum += in * m.diffuse * (through * absorbed);
+    through *= 1 - absorbed;
+  }
+  return light_sum + behind * through;
+}
+
+Color Shader::trace_surface(RayType type, const Ray& ray, const Footprint& fp, int depth,
+                            uint64_t exclude, std::vector<VolumeStep>* steps, double* hit_t) {
+  Hit h = tracer_.nearest(type, ray, 0, kInfinity, fp, exclude, steps);
+  if (hit_t) *hit_t = h.t;
   if (depth == 0) coverage_ = !h.found() ? 0 : h.summary ? h.coverage : 1;
   if (!h.found()) return scene_.background;
   Vec3 p = ray.at(h.t);

@@ -9,7 +9,9 @@ namespace boxwood {
 class Shader {
  public:
   Shader(const Scene& scene, const EffectPlan& plan, TraceCounters& counters)
-      : scene_(scene), plan_(plan), tracer_(scene, counters) {}
+      : scene_(scene), plan_(plan), tracer_(scene, counters) {
+    tracer_.set_volumes(plan.volumes);
+  }
 
   // Light arriving along -ray.d (ray.d of unit length).
   Color radiance(const Ray& ray, const Footprint& fp) {
@@ -21,6 +23,13 @@ class Shader {
 
  private:
   Color trace(RayType type, const Ray& ray, const Footprint& fp, int depth, uint64_t exclude);
+  // The surface's light (or the background), and the media's steps in front.
+  Color trace_surface(RayType type, const Ray& ray, const Footprint& fp, int depth,
+                      uint64_t exclude, std::vector<VolumeStep>* steps, double* hit_t);
+  // `behind` seen through the media: absorbed, plus single scattering of the
+  // ambient and of each light (shadowed through surfaces and media).
+  Color through_media(const Ray& ray, std::vector<VolumeStep>& steps, double hit_t, Color behind,
+                      const Footprint& fp);
   Color direct(const Material& m, Vec3 p, Vec3 n, Vec3 ng, Vec3 view, uint64_t surface,
                const Footprint& fp, double offset);
 

@@ -1,9 +1,11 @@
 #include "core/trace.h"
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 #include "core/terminal.h"
+#include "core/vdb_fog.h"
 #include "core/vdb_leaf.h"
 
 namespace boxwood {
@@ -61,6 +63,7 @@ struct Tracer::Search {
   double tmin, tmax;
   Footprint fp;
   uint64_t exclude;
+  std::vector<VolumeStep>* volume;
   Hit best;
   double transmit = 1;
   bool done = false;
@@ -79,15 +82,15 @@ void Tracer::search(Search& s, const Ray& world) {
 }
 
 Hit Tracer::nearest(RayType type, const Ray& world, double tmin, double tmax, const Footprint& fp,
-                    uint64_t exclude) {
-  Search s{type, true, tmin, tmax, fp, exclude, {}};
+                    uint64_t exclude, std::vector<VolumeStep>* volume) {
+  Search s{type, true, tmin, tmax, fp, exclude, volume, {}};
   search(s, world);
   return s.best;
 }
 
 double Tracer::transmittance(RayType type, const Ray& world, double tmin, double tmax,
                              const Footprint& fp, uint64_t exclude) {
-  Search s{type, false, tmin, tmax, {fp.width0, fp.spread, 0, fp.tol_px}, exclude, {}};
+  Search s{type, false, tmin, tmax, {fp.width0, fp.spread, 0, fp.tol_px}, exclude, nullptr, {}};
   search(s, world);
   return s.transmit;
 }
@@ -147,6 +150,25 @@ bool Tracer::gather(Search& s, const Node& node, const Ray& r, size_t* begin) {
   return scratch_.size() > *begin;
 }
 
+// A medium is no surface: a shadow ray is attenuated through it, a nearest
+// search records its steps (up to the nearest surface found so far; the
+// shader drops those behind the final one).
+void Tracer::visit_medium(Search& s, const Node& node, const Ray& r) {
+  if (!volumes_ || (s.nearest && !s.volume)) return;
+  double ext =
+      node.material < scene_.materials.size() ? scene_.materials[node.material].extinction : 0.0;
+  if (ext <= 0) return;
+  if (s.nearest) {
+    march_fog(node, r, s.tmin, s.tmax, [&](double t, double dl) {
+      s.volume->push_back({t, ext * dl, node.material});
+    });
+    return;
+  }
+  double depth = 0;
+  march_fog(node, r, s.tmin, s.tmax, [&](double, double dl) { depth += ext * dl; });
+  s.transmit *= std::exp(-depth);
+}
+
 void Tracer::visit(Search& s, const Node& node, const Ray& r, const Frame& f, int depth) {
   counters_.nodes_visited[static_cast<int>(s.type)]++;
   counters_.max_depth = std::max(counters_.max_depth, depth);
@@ -154,6 +176,7 @@ void Tracer::visit(Search& s, const Node& node, const Ray& r, const Frame& f, in
     throw std::runtime_error("hierarchy deeper than " + std::to_string(kMaxDepth) +
                              " levels (a cycle?)");
   if (node.kind == NodeKind::Terminal) {
+    if (is_fog_brick(node)) return visit_medium(s, node, r);
     double t;
     if (f.path != s.exclude && intersect_terminal(node, r, s.tmin, s.tmax, &t)) {
       if (s.nearest && t >= s.best.t) return;

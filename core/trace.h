@@ -53,6 +53,13 @@ struct Footprint {
   double tol_px = 0;
 };
 
+// A step of a ray through a medium (a fog brick it pierced): where (t), its
+// optical depth (extinction × density × length) and the medium's material.
+struct VolumeStep {
+  double t, optical_depth;
+  uint32_t material;
+};
+
 // The path from the root names a terminal instance (Hit::surface): the same
 // shared node under two edges is two surfaces. extend_path(p, i) is the path
 // of the i-th child of the node with path p; the root's is kRootPath.
@@ -66,9 +73,15 @@ class Tracer {
  public:
   Tracer(const Scene& scene, TraceCounters& counters) : scene_(scene), counters_(counters) {}
 
-  // Nearest hit in [tmin, tmax], ignoring surface `exclude` (0: none).
+  // Nearest hit in [tmin, tmax], ignoring surface `exclude` (0: none). With
+  // `volume` (and volumes enabled), the steps through media in front of the
+  // hit are appended to it, in no particular order.
   Hit nearest(RayType type, const Ray& world, double tmin, double tmax, const Footprint& fp,
-              uint64_t exclude = 0);
+              uint64_t exclude = 0, std::vector<VolumeStep>* volume = nullptr);
+
+  // Whether media (fog bricks) are seen and cast shadows; off, they are not
+  // there at all (the effect plan's `volumes`).
+  void set_volumes(bool on) { volumes_ = on; }
 
   // Fraction of light passing along the ray in [tmin, tmax]: 0 when an opaque
   // surface is in the way, the product of k_t of transparent ones otherwise.
@@ -91,8 +104,11 @@ class Tracer {
   void record_summary(Search& s, double t, const Frame& f, int depth, const Summary& sum,
                       double size);
 
+  void visit_medium(Search& s, const Node& node, const Ray& r);
+
   const Scene& scene_;
   TraceCounters& counters_;
+  bool volumes_ = false;
   std::vector<Candidate> scratch_;
 };
 

@@ -29,6 +29,7 @@ struct VdbLeafSamples {
   std::array<int, 3> origin{};
   std::array<float, kVdbLeafValues> values{};
   float& at(int x, int y, int z) { return values[(x * kVdbSamples + y) * kVdbSamples + z]; }
+  float at(int x, int y, int z) const { return values[(x * kVdbSamples + y) * kVdbSamples + z]; }
 };
 
 // The deferred node of a leaf, in a frame centred on its surface cells, with

@@ -36,7 +36,8 @@ json materials_json(const std::vector<Material>& ms) {
                  {"shininess", m.shininess},
                  {"reflect", m.reflect},
                  {"transmit", m.transmit},
-                 {"ior", m.ior}});
+                 {"ior", m.ior},
+                 {"extinction", m.extinction}});
   return a;
 }
 
@@ -52,6 +53,7 @@ std::vector<Material> materials_from(const json& a) {
     m.reflect = j.at("reflect").get<double>();
     m.transmit = j.at("transmit").get<double>();
     m.ior = j.at("ior").get<double>();
+    m.extinction = j.value("extinction", 0.0);  // stores from before fog volumes
     ms.push_back(m);
   }
   return ms;
@@ -141,7 +143,8 @@ MetaRows meta_rows(const Scene& s, const Edge& root, const StoreLayout& layout) 
       {"effects", json{{"shadows", e.shadows},
                        {"reflection", e.reflection},
                        {"refraction", e.refraction},
-                       {"max_depth", e.max_depth}}
+                       {"max_depth", e.max_depth},
+                       {"volumes", e.volumes}}
                       .dump()},
       {"background", vec(s.background).dump()},
       {"ambient", vec(s.ambient).dump()},
@@ -180,7 +183,8 @@ Scene scene_from_meta(const std::map<std::string, std::string>& rows, const std:
     s.views = views_from(parsed("views"));
     json e = parsed("effects");
     s.effects = {e.at("shadows").get<bool>(), e.at("reflection").get<bool>(),
-                 e.at("refraction").get<bool>(), e.at("max_depth").get<int>()};
+                 e.at("refraction").get<bool>(), e.at("max_depth").get<int>(),
+                 e.value("volumes", true)};
     s.background = vec(parsed("background"));
     s.ambient = vec(parsed("ambient"));
     s.counts = counts_from(parsed("counts"));

@@ -3,7 +3,11 @@
 // expanded grid, which keeps evicting) and any thread count.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
+#include "core/effect_plan.h"
 #include "core/render.h"
+#include "core/vdb_fog.h"
 #include "core/vdb_leaf.h"
 #include "scenes/src/builtin.h"
 #include "store/working_set.h"
@@ -12,7 +16,7 @@ namespace boxwood {
 namespace {
 
 struct Rendered {
-  std::vector<uint8_t> rgb;
+  std::vector<float> rgb;
   CacheCounters cache;
 };
 
@@ -75,6 +79,47 @@ TEST(Vdb, RefinedAndBoxImagesDiffer) {
   Rendered box = render_vdb(load_builtin("vdb"), 0, 2);
   Rendered refined = render_vdb(load_builtin("vdb?refined=1"), 0, 2);
   EXPECT_NE(box.rgb, refined.rgb);
+}
+
+// A fog volume (the shape as a density grid) dims and tints what is behind
+// it; with the volumes effect off it is not there, and a scene without a
+// medium never plans for volumes.
+TEST(VdbFog, MediumAbsorbsAndScattersOnlyWhenPlanned) {
+  Scene fog = load_builtin("vdb?fog=1");
+  EXPECT_TRUE(plan_effects(fog).volumes);
+  EXPECT_FALSE(plan_effects(load_builtin("vdb")).volumes);
+  Rendered with = render_vdb(fog, 0, 2);
+  Scene off = fog;
+  off.effects.volumes = false;
+  EXPECT_FALSE(plan_effects(off).volumes);
+  Rendered without = render_vdb(off, 0, 2);
+  ASSERT_EQ(with.rgb.size(), without.rgb.size());
+  size_t changed = 0;
+  for (size_t i = 0; i < with.rgb.size(); ++i)
+    if (std::fabs(with.rgb[i] - without.rgb[i]) > 1e-3) ++changed;
+  EXPECT_GT(changed, with.rgb.size() / 20);  // the fog covers a good part of the view
+  EXPECT_EQ(render_vdb(fog, 128 << 10, 8).rgb, with.rgb);
+}
+
+TEST(VdbFog, OpticalDepthIsDensityTimesLength) {
+  // One brick of constant density 0.5 over 4 voxels along x, voxel size 1.
+  std::vector<Material> mats{Material{}};
+  MemoryGraph g;
+  GraphBuilder b(g, mats);
+  VdbLeafSamples s;
+  for (int x = 0; x < kVdbSamples; ++x)
+    for (int y = 0; y < kVdbSamples; ++y)
+      for (int z = 0; z < kVdbSamples; ++z) s.at(x, y, z) = x <= 4 ? 0.5f : 0.0f;
+  auto p = add_vdb_fog_brick(b, s, 0);
+  ASSERT_TRUE(p);
+  const Node& n = g.at(p->node);
+  ASSERT_TRUE(is_fog_brick(n));
+  double sum = 0;
+  // Along x through the brick's frame: density 0.5 up to x = 4, then falling
+  // linearly to 0 at x = 5.
+  Ray r{p->def_to_node.point({-3, 4.2, 3.7}), {1, 0, 0}};
+  march_fog(n, r, 0, kInfinity, [&](double, double dl) { sum += dl; });
+  EXPECT_NEAR(sum, 0.5 * 4 + 0.25, 0.01);
 }
 
 }  // namespace

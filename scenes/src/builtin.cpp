@@ -113,14 +113,17 @@ json vdb_scene(const std::map<std::string, std::string>& opts) {
       def["voxel"] = 0.02 * std::pow(2.0, integer("vdb", k, v, 0, 4));
     else if (k == "refined")
       def["accuracy"] = integer("vdb", k, v, 0, 1) == 1 ? "refined" : "box";
-    else
-      throw SceneError("builtin:vdb: unknown option '" + k + "' (coarse, refined)");
+    else if (k == "fog" && integer("vdb", k, v, 0, 1) == 1)  // the shape as a medium
+      def.update({{"file", "builtin:fog"}, {"fog", true}, {"material", "smoke"}});
+    else if (k != "fog")
+      throw SceneError("builtin:vdb: unknown option '" + k + "' (coarse, refined, fog)");
   }
   json s = json::parse(R"({
     "name": "vdb",
     "materials": {
       "clay": {"diffuse": [0.78, 0.52, 0.36], "specular": 0.35, "shininess": 30},
-      "floor": {"diffuse": [0.40, 0.42, 0.45]}
+      "floor": {"diffuse": [0.40, 0.42, 0.45]},
+      "smoke": {"diffuse": [0.85, 0.85, 0.9], "extinction": 3}
     },
     "definitions": {"floor": {"type": "rect", "size": [10, 10], "material": "floor"}},
     "root": [{"ref": "shape"}, {"ref": "floor", "transform": [{"translate": [0, 0, -1.6]}]}],

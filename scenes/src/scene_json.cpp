@@ -127,7 +127,9 @@ void SceneReader::read_materials() {
   for (const auto& [name, m] : object(doc_["materials"], "materials").items()) {
     std::string w = "materials." + name;
     object(m, w);
-    only_keys(m, w, {"diffuse", "ambient", "specular", "shininess", "reflect", "transmit", "ior"});
+    only_keys(m, w,
+              {"diffuse", "ambient", "specular", "shininess", "reflect", "transmit", "ior",
+               "extinction"});
     Material mat;
     mat.name = name;
     if (m.contains("diffuse")) mat.diffuse = vec3(m["diffuse"], w + ".diffuse");
@@ -137,8 +139,9 @@ void SceneReader::read_materials() {
     mat.reflect = number_or(m, "reflect", mat.reflect, w);
     mat.transmit = number_or(m, "transmit", mat.transmit, w);
     mat.ior = number_or(m, "ior", mat.ior, w);
+    mat.extinction = number_or(m, "extinction", mat.extinction, w);
     if (mat.ior <= 0) fail(w + ".ior", "must be positive");
-    for (double v : {mat.ambient, mat.specular, mat.reflect, mat.transmit})
+    for (double v : {mat.ambient, mat.specular, mat.reflect, mat.transmit, mat.extinction})
       if (v < 0) fail(w, "coefficients must not be negative");
     if (name == "default") {
       materials_[0] = mat;
@@ -322,22 +325,29 @@ Part SceneReader::build(const json& def, const std::string& w) {
       return p;
     }
     if (type == "vdb") {
-      only_keys(def, w, {"type", "file", "grid", "material", "accuracy", "voxel"});
+      only_keys(def, w, {"type", "file", "grid", "material", "accuracy", "voxel", "fog"});
       if (!def.contains("file")) fail(w, "a vdb definition needs \"file\" (a .vdb file)");
       VdbDefinition v;
       v.file = string(def["file"], w + ".file");
-      if (v.file != "builtin:vdb" && v.file.front() != '/') v.file = base_dir_ + "/" + v.file;
+      bool builtin = v.file == "builtin:vdb" || v.file == "builtin:fog";
+      if (!builtin && v.file.front() != '/') v.file = base_dir_ + "/" + v.file;
       if (def.contains("grid")) v.grid = string(def["grid"], w + ".grid");
       if (def.contains("accuracy")) {
         std::string a = string(def["accuracy"], w + ".accuracy");
         if (a != "box" && a != "refined") fail(w + ".accuracy", "expected \"box\" or \"refined\"");
         v.accuracy = a == "box" ? VdbAccuracy::Box : VdbAccuracy::Refined;
       }
-      if (def.contains("voxel") && v.file != "builtin:vdb")
-        fail(w + ".voxel", "only builtin:vdb takes a voxel size (a file has its own)");
+      if (def.contains("voxel") && !builtin)
+        fail(w + ".voxel", "only a builtin grid takes a voxel size (a file has its own)");
       v.voxel = number_or(def, "voxel", v.voxel, w);
       v.material = material_of(def, w);
-      return add_vdb_level_set(*builder_, v);
+      if (def.contains("fog")) {
+        if (!def["fog"].is_boolean()) fail(w + ".fog", "expected true or false");
+        v.fog = def["fog"].get<bool>();
+      }
+      if (v.fog && !(materials_[v.material].extinction > 0))
+        fail(w + ".material", "a fog needs a material with \"extinction\" > 0");
+      return add_vdb(*builder_, v);
     }
   } catch (const std::invalid_argument& e) {
     fail(w, e.what());
@@ -417,8 +427,10 @@ void SceneReader::read_effects(Scene& s) {
       s.effects.reflection = true;
     else if (name == "refraction")
       s.effects.refraction = true;
+    else if (name == "volumes")
+      s.effects.volumes = true;
     else
-      fail(where, "unknown effect '" + name + "' (shadows, reflection, refraction)");
+      fail(where, "unknown effect '" + name + "' (shadows, reflection, refraction, volumes)");
   };
   if (e.is_array()) {
     for (size_t i = 0; i < e.size(); ++i) {
@@ -437,7 +449,10 @@ void SceneReader::read_effects(Scene& s) {
       continue;
     }
     if (!it.value().is_boolean()) fail(w + "." + it.key(), "expected true or false");
-    if (it.value().get<bool>()) set(it.key(), w + "." + it.key());
+    if (it.key() == "volumes")  // on by default: a medium's scene may turn it off
+      s.effects.volumes = it.value().get<bool>();
+    else if (it.value().get<bool>())
+      set(it.key(), w + "." + it.key());
   }
 }
 

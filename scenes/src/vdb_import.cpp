@@ -1,11 +1,14 @@
 // The one translation unit that includes OpenVDB (its headers are heavy).
 #include "scenes/src/vdb_import.h"
 
+#include "core/vdb_fog.h"
+
 #include <openvdb/io/File.h>
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/Composite.h>
 #include <openvdb/tools/LevelSetPlatonic.h>
 #include <openvdb/tools/LevelSetSphere.h>
+#include <openvdb/tools/LevelSetUtil.h>
 
 #include <array>
 #include <cstdint>
@@ -64,8 +67,18 @@ void check_vdb_file(const std::string& path) {
   if (!in || magic != static_cast<uint32_t>(openvdb::OPENVDB_MAGIC)) bad(path + ": not a VDB file");
 }
 
+// builtin:vdb's shape as a density grid: 1 deep inside, falling to 0 across
+// the narrow band outside it.
+openvdb::FloatGrid::Ptr builtin_fog(double voxel) {
+  openvdb::FloatGrid::Ptr g = builtin_level_set(voxel);
+  openvdb::tools::sdfToFogVolume(*g);
+  g->setName("density");
+  return g;
+}
+
 openvdb::GridBase::Ptr read_grid(const VdbDefinition& def) {
   if (def.file == "builtin:vdb") return builtin_level_set(def.voxel);
+  if (def.file == "builtin:fog") return builtin_fog(def.voxel);
   init_openvdb();
   check_vdb_file(def.file);
   try {
@@ -178,6 +191,7 @@ class Mirror {
       for (int y = 0; y < kVdbSamples; ++y)
         for (int z = 0; z < kVdbSamples; ++z)
           s.at(x, y, z) = static_cast<float>(acc_.getValue(o.offsetBy(x, y, z)));
+    if (def_.fog) return add_vdb_fog_brick(builder_, s, def_.material);
     return add_vdb_leaf(builder_, s, def_.accuracy, def_.material);
   }
 
@@ -194,24 +208,44 @@ std::optional<Part> mirror(GraphBuilder& b, const GridT& grid, const VdbDefiniti
 
 }  // namespace
 
-Part add_vdb_level_set(GraphBuilder& builder, const VdbDefinition& def) {
+Part add_vdb(GraphBuilder& builder, const VdbDefinition& def) {
   openvdb::GridBase::Ptr g = read_grid(def);
   std::string where = def.file + ": grid '" + g->getName() + "'";
-  if (g->getGridClass() == openvdb::GRID_FOG_VOLUME)
-    bad(where + " is a fog volume, not a level set");
+  const char* what = def.fog ? "a fog volume" : "a level set";
+  if (!def.fog && g->getGridClass() == openvdb::GRID_FOG_VOLUME)
+    bad(where + " is a fog volume, not a level set (give it \"fog\": true)");
+  if (def.fog && g->getGridClass() == openvdb::GRID_LEVEL_SET)
+    bad(where + " is a level set, not a fog volume");
   if (g->getGridClass() == openvdb::GRID_STAGGERED) bad(where + " is a staggered grid");
   Affine place = index_to_world(*g, where);
   register_vdb_expander();
   std::optional<Part> top;
+  auto build = [&](auto& grid) {
+    // A fog's constant tiles hold density too: make them leaves.
+    if (def.fog) grid.tree().voxelizeActiveTiles();
+    top = mirror(builder, grid, def);
+  };
   if (auto f = openvdb::gridPtrCast<openvdb::FloatGrid>(g))
-    top = mirror(builder, *f, def);
+    build(*f);
   else if (auto d = openvdb::gridPtrCast<openvdb::DoubleGrid>(g))
-    top = mirror(builder, *d, def);
+    build(*d);
   else
-    bad(where + " has value type '" + g->valueType() + "'; a level set must be float or double");
-  if (!top) bad(where + " has no surface (no zero crossing)");
+    bad(where + " has value type '" + g->valueType() + "'; " + what + " must be float or double");
+  if (!top) bad(where + (def.fog ? " has no density" : " has no surface (no zero crossing)"));
   Placed placed{*top, place};
   return builder.group(std::span<const Placed>(&placed, 1));
+}
+
+Part add_vdb_level_set(GraphBuilder& builder, const VdbDefinition& def) {
+  VdbDefinition d = def;
+  d.fog = false;
+  return add_vdb(builder, d);
+}
+
+Part add_vdb_fog(GraphBuilder& builder, const VdbDefinition& def) {
+  VdbDefinition d = def;
+  d.fog = true;
+  return add_vdb(builder, d);
 }
 
 void write_builtin_vdb(const std::string& path, double voxel) {
