@@ -20,3 +20,8 @@ if(embree_FOUND)
 else()
   message(STATUS "Embree 3 not found: bench/boxwood_mesh_race is not built")
 endif()
+
+# Level-set error against time (issue 5), run by bench/run_vdb.sh.
+add_executable(boxwood_vdb_accuracy vdb_accuracy.cpp)
+boxwood_target(boxwood_vdb_accuracy)
+target_link_libraries(boxwood_vdb_accuracy PRIVATE boxwood_scenes boxwood_store CLI11::CLI11)

@@ -9,7 +9,7 @@ namespace boxwood {
 bool intersect_terminal(const Node& n, const Ray& r, double tmin, double tmax, double* t) {
   int k = flat_axis(n.half);
   if (k < 0) {
-    if (is_refined_cell(n)) return intersect_voxel_cell(n, r, tmin, tmax, t);
+    if (is_voxel_cell(n)) return intersect_voxel_cell(n, r, tmin, tmax, t);
     Interval iv;
     if (!slab_test(n.half, r, -kInfinity, kInfinity, &iv)) return false;
     if (iv.t0 < tmin || iv.t0 > tmax) return false;

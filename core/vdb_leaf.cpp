@@ -9,12 +9,12 @@ namespace boxwood {
 namespace {
 
 // Parameters of a leaf: accuracy, the position of sample (0,0,0) in the node's
-// frame, then the samples. Of a cell: accuracy, then its 8 corners, index
-// dx·4 + dy·2 + dz.
+// frame, then the samples. Of a cell: accuracy, the position of its corner
+// (0,0,0) in its frame, then its 8 corners, index dx·4 + dy·2 + dz.
 constexpr size_t kLeafHeader = 4;
 constexpr size_t kLeafParams = kLeafHeader + kVdbLeafValues;
-constexpr size_t kCellParams = 9;
-const Vec3 kCellHalf{0.5, 0.5, 0.5};
+constexpr size_t kCellHeader = 4;
+constexpr size_t kCellParams = kCellHeader + 8;
 
 using Corners = std::array<double, 8>;
 
@@ -61,13 +61,52 @@ Vec3 unit_or_up(Vec3 g) {
 
 Corners cell_corners(const Node& n) {
   Corners c;
-  for (int k = 0; k < 8; ++k) c[k] = n.params[1 + k];
+  for (int k = 0; k < 8; ++k) c[k] = n.params[kCellHeader + k];
   return c;
 }
 
-Vec3 to_cell(Vec3 p) {
-  return {std::clamp(p.x + 0.5, 0.0, 1.0), std::clamp(p.y + 0.5, 0.0, 1.0),
-          std::clamp(p.z + 0.5, 0.0, 1.0)};
+// A point of a cell's frame in cell coordinates [0,1]³.
+Vec3 to_cell(const Node& n, Vec3 p) {
+  Vec3 u = p - Vec3{n.params[1], n.params[2], n.params[3]};
+  return {std::clamp(u.x, 0.0, 1.0), std::clamp(u.y, 0.0, 1.0), std::clamp(u.z, 0.0, 1.0)};
+}
+
+// Where, along axis `a` of the cell, the zero set of the trilinear field
+// lies: a slice x_a = s holds a zero iff the four edges along `a`, linear in
+// s, are not all of one sign (a bilinear slice has its extremes at its
+// corners). The hull of those s, as [lo, hi] ⊂ [0, 1].
+void zero_range(const Corners& c, int a, double* lo, double* hi) {
+  int stride = 4 >> a;                                    // corner index bit of axis a
+  double pos_lo = 0, pos_hi = 1, neg_lo = 0, neg_hi = 1;  // all > 0, all < 0
+  for (int k = 0; k < 8; ++k) {
+    if (k & stride) continue;
+    double v0 = c[k], v1 = c[k + stride];
+    // {s : v0 + (v1 - v0) s > 0} and {... < 0}, each a half-line or all/none.
+    auto keep = [&](double w0, double w1, double* l, double* h) {
+      if (w0 <= 0 && w1 <= 0) {
+        *l = 1, *h = 0;  // empty
+      } else if (w0 < 0 || w1 < 0) {
+        double r = w0 / (w0 - w1);
+        if (w1 > w0)
+          *l = std::max(*l, r);
+        else
+          *h = std::min(*h, r);
+      }
+    };
+    keep(v0, v1, &pos_lo, &pos_hi);
+    keep(-v0, -v1, &neg_lo, &neg_hi);
+  }
+  *lo = 0, *hi = 1;
+  for (int i = 0; i < 2; ++i) {  // skip the one-signed stretches at either end
+    if (pos_lo <= *lo && *lo < pos_hi) *lo = pos_hi;
+    if (neg_lo <= *lo && *lo < neg_hi) *lo = neg_hi;
+    if (pos_lo < *hi && *hi <= pos_hi) *hi = pos_lo;
+    if (neg_lo < *hi && *hi <= neg_hi) *hi = neg_lo;
+  }
+  if (!(*lo <= *hi)) *lo = 0, *hi = 1;  // degenerate (all zero): the whole cell
+  constexpr double kMargin = 1e-7;      // the roots' rounding
+  *lo = std::max(0.0, *lo - kMargin);
+  *hi = std::min(1.0, *hi + kMargin);
 }
 
 // An interior node over `kids` (inline), each placed at its centre in the
@@ -116,19 +155,23 @@ class VdbLeafExpander final : public Expander {
         for (int z = 0; z < kVdbLeafDim; ++z) {
           Corners c = corners_of(d.params, kLeafHeader, x, y, z);
           if (!holds_surface(c)) continue;
+          // The cell's box is the hull of its piece of the zero set.
+          Vec3 lo, hi;
+          for (int a = 0; a < 3; ++a) zero_range(c, a, &lo[a], &hi[a]);
+          Vec3 mid = (lo + hi) / 2;
           Node cell;
           cell.kind = NodeKind::Terminal;
-          cell.half = kCellHalf;
+          cell.half = (hi - lo) / 2;
           cell.material = d.material;
           cell.normal = unit_or_up(gradient(c, {0.5, 0.5, 0.5}));
           cell.summary = d.summary;
           cell.summary.normal = cell.normal;
           cell.params.reserve(kCellParams);
-          cell.params.push_back(accuracy);
+          cell.params = {accuracy, -mid.x, -mid.y, -mid.z};
           cell.params.insert(cell.params.end(), c.begin(), c.end());
           int oct = (x / 4) * 4 + (y / 4) * 2 + z / 4;
           cells[oct].push_back(std::move(cell));
-          centres[oct].push_back(origin + Vec3{x + 0.5, y + 0.5, z + 0.5});
+          centres[oct].push_back(origin + Vec3{x + mid.x, y + mid.y, z + mid.z});
         }
     std::vector<Node> octants;
     std::vector<Vec3> octant_centres;
@@ -195,11 +238,20 @@ bool is_refined_cell(const Node& n) {
 
 bool intersect_voxel_cell(const Node& n, const Ray& r, double tmin, double tmax, double* t) {
   Interval iv;
-  if (!slab_test(kCellHalf, r, -kInfinity, kInfinity, &iv)) return false;
+  if (!slab_test(n.half, r, -kInfinity, kInfinity, &iv)) return false;
+  if (!is_refined_cell(n)) {
+    // The plain box: the middle of the ray's chord through the box, which is
+    // within half the chord of the surface the box holds. A ray that starts
+    // inside leaves without a hit, as from any point-box.
+    double mid = (iv.t0 + iv.t1) / 2;
+    if (iv.t0 < tmin || mid > tmax) return false;
+    *t = mid;
+    return true;
+  }
   double ta = std::max(iv.t0, tmin), tb = std::min(iv.t1, tmax);
   if (!(ta <= tb)) return false;
   Corners c = cell_corners(n);
-  auto f = [&](double s) { return field(c, to_cell(r.at(s))); };
+  auto f = [&](double s) { return field(c, to_cell(n, r.at(s))); };
   // March in steps to the first sign change, then bisect it.
   constexpr int kSteps = 8, kBisections = 40;
   double a = ta, fa = f(ta);
@@ -224,7 +276,7 @@ bool intersect_voxel_cell(const Node& n, const Ray& r, double tmin, double tmax,
 }
 
 Vec3 voxel_cell_normal(const Node& n, Vec3 p) {
-  Vec3 g = gradient(cell_corners(n), to_cell(p));
+  Vec3 g = gradient(cell_corners(n), to_cell(n, p));
   return length(g) > 0 ? normalize(g) : n.normal;
 }
 

@@ -19,8 +19,10 @@ constexpr int kVdbLeafDim = 8;                // cells per leaf edge (OpenVDB's 
 constexpr int kVdbSamples = kVdbLeafDim + 1;  // samples per edge: a leaf's cells and one more
 constexpr int kVdbLeafValues = kVdbSamples * kVdbSamples * kVdbSamples;
 
-// How a surface cell is hit: at its box's entry (the paper's point-box), or at
-// the zero crossing of the trilinear field along the ray, normal its gradient.
+// How a surface cell is hit: in its box (the paper's point-box, here the middle
+// of the ray's chord through it, normal the gradient at the cell's centre), or
+// at the zero crossing of the trilinear field along the ray, normal the
+// gradient there.
 enum class VdbAccuracy { Box = 0, Refined = 1 };
 
 // The samples of one leaf: kVdbLeafValues values, x slowest, at index
@@ -42,8 +44,10 @@ std::optional<Part> add_vdb_leaf(GraphBuilder& builder, const VdbLeafSamples& le
 bool is_voxel_cell(const Node& n);
 // A voxel cell hit at the field's zero crossing (VdbAccuracy::Refined).
 bool is_refined_cell(const Node& n);
-// The refined hit in a voxel cell, in the cell's frame: the first zero of the
-// trilinear field along the ray within [tmin, tmax] and the box.
+// The hit in a voxel cell, in the cell's frame. Box: the middle of the ray's
+// chord through the box (the box bounds the cell's piece of the zero set).
+// Refined: the first zero of the trilinear field along the ray within
+// [tmin, tmax] and the box.
 bool intersect_voxel_cell(const Node& n, const Ray& r, double tmin, double tmax, double* t);
 // The field's gradient at point `p` of the cell's frame (unit length; the
 // cell's stored normal where it vanishes).

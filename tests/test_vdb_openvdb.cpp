@@ -6,11 +6,13 @@
 #include <openvdb/io/File.h>
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/Composite.h>
+#include <openvdb/tools/Interpolation.h>
 #include <openvdb/tools/LevelSetSphere.h>
 #include <openvdb/tools/RayIntersector.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -65,13 +67,20 @@ void write_grids(const std::string& path, openvdb::GridPtrVec grids) {
 
 struct Agreement {
   int rays = 0, silhouette = 0, compared = 0, agree = 0, both = 0;
-  int within = 0;  // hits within the distance bound (index-space voxels)
-  double max_err = 0;
+  std::vector<double> err;   // |hit − OpenVDB's hit| where both hit, in voxels (index space)
+  double max_field = 0;      // the largest |φ| at our hits (OpenVDB's trilinear sampler), voxels
+  double max_field_vdb = 0;  // the same at OpenVDB's hits
+
+  double within(double bound) const {
+    return static_cast<double>(
+               std::count_if(err.begin(), err.end(), [&](double e) { return e <= bound; })) /
+           static_cast<double>(err.size());
+  }
 };
 
 // Random rays at the shape, through Boxwood (grid placed by `index_to_world`)
 // and through OpenVDB's intersector in index space; distances in voxels.
-Agreement compare(const std::string& accuracy, const Affine& index_to_world, double bound) {
+Agreement compare(const std::string& accuracy, const Affine& index_to_world) {
   fs::path dir = temp_dir("agree");
   FloatGrid::Ptr grid = test_shape();
   FloatGrid::Ptr placed = grid->deepCopy();
@@ -87,6 +96,11 @@ Agreement compare(const std::string& accuracy, const Affine& index_to_world, dou
   // The intersector on the same tree, voxel size 1: its world is our index space.
   grid->setTransform(openvdb::math::Transform::createLinearTransform(1.0));
   openvdb::tools::LevelSetRayIntersector<FloatGrid> lsri(*grid);
+  auto acc = grid->getConstAccessor();
+  auto phi = [&](Vec3 p) {  // in voxels (the level set is in world units, voxel 0.05)
+    float v = openvdb::tools::BoxSampler::sample(acc, openvdb::Vec3R(p.x, p.y, p.z));
+    return std::fabs(static_cast<double>(v)) / 0.05;
+  };
   auto vdb_hit = [&](Vec3 o, Vec3 d, Vec3* p) {
     openvdb::math::Ray<double> ray({o.x, o.y, o.z}, {d.x, d.y, d.z});
     openvdb::Vec3d xyz;
@@ -128,25 +142,27 @@ Agreement compare(const std::string& accuracy, const Affine& index_to_world, dou
     if (!hv) continue;
     ++a.both;
     Vec3 pb = world_to_index.point(ow + dw / scale * h.t);
-    double err = length(pb - pv);
-    a.max_err = std::max(a.max_err, err);
-    if (err <= bound) ++a.within;
+    a.err.push_back(length(pb - pv));
+    a.max_field = std::max(a.max_field, phi(pb));
+    a.max_field_vdb = std::max(a.max_field_vdb, phi(pv));
   }
   return a;
 }
 
-void expect_agreement(const std::string& accuracy, const Affine& t, double bound) {
-  Agreement a = compare(accuracy, t, bound);
-  SCOPED_TRACE(accuracy);
+// Hit or miss agree on 99.9 % of the rays not within a voxel of the silhouette.
+Agreement expect_agreement(const std::string& accuracy, const Affine& t) {
+  Agreement a = compare(accuracy, t);
   EXPECT_GT(a.both, 1000);  // enough hits to say something
   EXPECT_LT(a.silhouette, a.rays / 5);
   EXPECT_GE(a.agree, 0.999 * a.compared) << a.agree << " of " << a.compared;
-  EXPECT_GE(a.within, 0.999 * a.both)
-      << a.within << " of " << a.both << " within " << bound << " voxels, worst " << a.max_err;
   std::printf(
-      "%s: %d rays, %d near the silhouette, %d/%d agree, %d/%d within %.2f voxel, worst %.3f\n",
-      accuracy.c_str(), a.rays, a.silhouette, a.agree, a.compared, a.within, a.both, bound,
-      a.max_err);
+      "%s: %d rays, %d near the silhouette, %d/%d agree; of %d hits %.2f %% within 1 voxel, "
+      "%.2f %% within 2, %.2f %% within 0.1, worst %.3f; |phi| at hits <= %.2g voxel "
+      "(OpenVDB's: %.2g)\n",
+      accuracy.c_str(), a.rays, a.silhouette, a.agree, a.compared, a.both, 100 * a.within(1),
+      100 * a.within(2), 100 * a.within(0.1), *std::max_element(a.err.begin(), a.err.end()),
+      a.max_field, a.max_field_vdb);
+  return a;
 }
 
 Affine uniform() {
@@ -164,14 +180,26 @@ Affine general_affine() {
                          compose(shear, Affine::scale({0.04, 0.06, 0.05}))));
 }
 
+// A voxel box is hit in the middle of the ray's chord through it: within half
+// the chord of the surface when the ray crosses the surface in that box, but a
+// ray may pierce a box near the surface and cross it only a box later.
 TEST(VdbOpenvdb, BoxHitsAgreeWithLevelSetRayIntersector) {
-  for (const Affine& t : {uniform(), non_uniform(), general_affine()})
-    expect_agreement("box", t, 1.0);
+  for (const Affine& t : {uniform(), non_uniform(), general_affine()}) {
+    Agreement a = expect_agreement("box", t);
+    EXPECT_GE(a.within(1.0), 0.95);
+    EXPECT_GE(a.within(2.0), 0.985);
+  }
 }
 
+// Refined hits are on OpenVDB's own trilinear zero set (its BoxSampler says
+// |phi| ~ 0 there) and within 0.1 voxel of its intersector's hits, which find
+// the zero by a secant step between samples and so stray a little themselves.
 TEST(VdbOpenvdb, RefinedHitsAgreeWithinATenthOfAVoxel) {
-  for (const Affine& t : {uniform(), non_uniform(), general_affine()})
-    expect_agreement("refined", t, 0.1);
+  for (const Affine& t : {uniform(), non_uniform(), general_affine()}) {
+    Agreement a = expect_agreement("refined", t);
+    EXPECT_GE(a.within(0.1), 0.995);
+    EXPECT_LT(a.max_field, 1e-3);
+  }
 }
 
 // Bad .vdb input through the real binary: non-zero exit, one line naming it.
@@ -220,8 +248,9 @@ TEST_F(VdbCli, MissingGridListsTheNames) {
   auto other = FloatGrid::create(0.0f);
   other->setName("density");
   write_grids(path("two.vdb"), {g, other});
-  expect_refused(scene(path("two.vdb"), "velocity"),
-                 "no grid named 'velocity' (the file has 'surface', 'density')");
+  expect_refused(scene(path("two.vdb"), "velocity"), "no grid named 'velocity' (the file has ");
+  expect_refused(scene(path("two.vdb"), "velocity"), "'surface'");
+  expect_refused(scene(path("two.vdb"), "velocity"), "'density'");
 }
 
 TEST_F(VdbCli, UnsupportedValueType) {

@@ -122,8 +122,7 @@ json vdb_scene(const std::map<std::string, std::string>& opts) {
     "name": "vdb",
     "materials": {
       "clay": {"diffuse": [0.78, 0.52, 0.36], "specular": 0.35, "shininess": 30},
-      "floor": {"diffuse": [0.40, 0.42, 0.45]},
-      "smoke": {"diffuse": [0.85, 0.85, 0.9], "extinction": 3}
+      "floor": {"diffuse": [0.40, 0.42, 0.45]}
     },
     "definitions": {"floor": {"type": "rect", "size": [10, 10], "material": "floor"}},
     "root": [{"ref": "shape"}, {"ref": "floor", "transform": [{"translate": [0, 0, -1.6]}]}],
@@ -137,6 +136,9 @@ json vdb_scene(const std::map<std::string, std::string>& opts) {
     }
   })");
   s["definitions"]["shape"] = def;
+  // Only a scene with fog has a medium (so only it plans for volumes).
+  if (def.contains("fog"))
+    s["materials"]["smoke"] = {{"diffuse", {0.85, 0.85, 0.9}}, {"extinction", 3}};
   return s;
 }
 
