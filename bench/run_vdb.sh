@@ -67,13 +67,15 @@ cat >"$work/mask.json" <<EOF
 EOF
 eye=3.2,-5.2,2.6 look=0,0,0 fov=40
 bw_cmd=("$BOXWOOD" render "$work/mask.json" -o "$work/bw.png" --size 1024x1024 --eye "$eye"
-  --look "$look" --fov $fov --threads 1)
+  --look "$look" --fov $fov --threads 1 --stats "$work/bw_stats.json")
 vr_cmd=(vdb_render "$vdb" "$work/vr.png" -name surface -res 1024x1024 -translate "$eye"
-  -lookat "$look" -up 0,0,1 -fov $fov -shader matte -cpus 1)
+  -lookat "$look" -up 0,0,1 -fov $fov -shader matte -cpus 1 -v)
 echo "bench: ${bw_cmd[*]}" >&2
 bw_s=$(seconds "${bw_cmd[@]}")
 echo "bench: ${vr_cmd[*]}" >&2
 vr_s=$(seconds "${vr_cmd[@]}")
+vr_render_s=$(sed -n 's/.*completed in \([0-9.]*\) sec.*/\1/p' "$work/last.log" | head -1)
+bw_render_s=$(python3 -c "import json; print(f\"{json.load(open('$work/bw_stats.json'))['time_s']:.2f}\")")
 oiiotool "$work/bw.png" -ch R,G,B -o "$work/bw.ppm"
 oiiotool "$work/vr.png" -ch R,G,B -o "$work/vr.ppm"
 agree=$(python3 - "$work/bw.ppm" "$work/vr.ppm" <<'EOF'
@@ -102,7 +104,7 @@ large_md="$work/large.md"
 if [ -z "${SKIP_LARGE:-}" ]; then
   big="$work/big.vdb"
   "$ACCURACY" --write-vdb "$big" --voxel "$LARGE_VOXEL"
-  active=$(vdb_print -l "$big" 2>/dev/null | sed -n 's/.*active voxels: *\([0-9,]*\).*/\1/p;s/^.* \([0-9][0-9]*\) active.*/\1/p' | head -1)
+  active=$(vdb_print -l "$big" 2>/dev/null | sed -n 's/.*Number of active voxels: *\([0-9,]*\).*/\1/p' | head -1)
   cat >"$work/big.json" <<EOF
 {"materials": {"clay": {"diffuse": [0.78, 0.52, 0.36]}},
  "definitions": {"s": {"type": "vdb", "file": "$big", "grid": "surface", "material": "clay"}},
@@ -158,11 +160,14 @@ fi
   echo "| | Boxwood | vdb_render |"
   echo "|---|---|---|"
   echo "| wall time, whole process (s) | $bw_s | $vr_s |"
+  echo "| ray tracing only (s): render \`time_s\`, vdb_render \`-v\` | $bw_render_s | $vr_render_s |"
   echo "| pixels covered (%) | $bw_cov | $vr_cov |"
   echo
-  echo "Coverage masks agree on **$agree_pct %** of the pixels. Time ratio vdb_render / Boxwood:"
-  echo "**$(python3 -c "print(f'{$vr_s / $bw_s:.2f}')")** (both include reading the file; Boxwood's"
-  echo "also includes building its hierarchy from the grid)."
+  echo "Coverage masks agree on **$agree_pct %** of the pixels. Time ratio vdb_render / Boxwood"
+  echo "(above 1: Boxwood is faster): whole process **$(python3 -c "print(f'{$vr_s / $bw_s:.2f}')")**"
+  echo "(both read the file; Boxwood also builds its hierarchy from the grid), ray tracing only"
+  echo "**$(python3 -c "print(f'{$vr_render_s / $bw_render_s:.2f}')")** (Boxwood's includes expanding"
+  echo "the leaves its rays pierce)."
   echo
   if [ -s "$large_md" ]; then
     echo "### A large grid through a store"

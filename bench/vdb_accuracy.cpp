@@ -103,7 +103,7 @@ int run(int argc, char** argv) {
       std::sort(err.begin(), err.end());
       double mean = 0;
       for (double e : err) mean += e;
-      mean /= std::max<size_t>(1, err.size());
+      mean /= static_cast<double>(std::max<size_t>(1, err.size()));
       double p99 = err.empty() ? 0 : err[err.size() * 99 / 100];
       double mx = err.empty() ? 0 : err.back();
       std::printf("| %g (%d×) | %s | %.3f | %.3f | %.3f | %.3f | %.2f |\n", voxel, 1 << coarse, acc,

@@ -16,6 +16,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "core/trace.h"
@@ -270,6 +271,30 @@ TEST_F(VdbCli, FogGridAsLevelSet) {
   fog->tree().setValue({0, 0, 0}, 1.0f);
   write_grids(path("fog.vdb"), {fog});
   expect_refused(scene(path("fog.vdb"), "density"), "is a fog volume, not a level set");
+}
+
+// Built into a store, builtin:vdb renders the same image as from memory, even
+// with a cache budget far under its expanded leaves (which keeps evicting).
+TEST_F(VdbCli, StoreRendersTheSameUnderATinyBudget) {
+  std::string bin = BOXWOOD_BIN, db = path("v.db");
+  ASSERT_EQ(std::system((bin + " build builtin:vdb -o " + db + " >/dev/null").c_str()), 0);
+  std::string common = " --size 96x72 --threads 2 ";
+  ASSERT_EQ(std::system((bin + " render builtin:vdb -o " + path("mem.png") + common).c_str()), 0);
+  ASSERT_EQ(std::system((bin + " render " + db + " -o " + path("db.png") + common +
+                         "--cache-mb 0.25 --stats " + path("stats.json"))
+                            .c_str()),
+            0);
+  auto slurp = [](const std::string& p) {
+    std::ifstream in(p, std::ios::binary);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  };
+  EXPECT_FALSE(slurp(path("mem.png")).empty());
+  EXPECT_EQ(slurp(path("db.png")), slurp(path("mem.png")));
+  auto stats = nlohmann::json::parse(slurp(path("stats.json")));
+  EXPECT_GT(stats["cache"]["evictions"].get<uint64_t>(), 0u);
+  EXPECT_LT(stats["cache"]["budget_bytes"].get<uint64_t>(), 300000u);
 }
 
 TEST_F(VdbCli, MissingFile) {

@@ -138,7 +138,7 @@ json vdb_scene(const std::map<std::string, std::string>& opts) {
   s["definitions"]["shape"] = def;
   // Only a scene with fog has a medium (so only it plans for volumes).
   if (def.contains("fog"))
-    s["materials"]["smoke"] = {{"diffuse", {0.85, 0.85, 0.9}}, {"extinction", 3}};
+    s["materials"]["smoke"] = {{"diffuse", {0.85, 0.85, 0.9}}, {"extinction", 1.0}};
   return s;
 }
 
