@@ -150,6 +150,13 @@ fi
   echo
   echo "![error against time](img/vdb_accuracy.png)"
   echo
+  echo "The same shape (builtin:vdb: a dodecahedron joined with a sphere, a spherical bite out) at"
+  echo "1×, 2× and 4× the finest voxel. A box hit (the middle of the ray's chord through the box of"
+  echo "a surface cell) costs no field evaluation; a refined hit solves for the trilinear zero in"
+  echo "the cell, about 40 % more time for 20–60× less error. Coarser grids are cheaper to trace"
+  echo "(fewer leaves to expand) and their error grows with the voxel. Max errors are silhouette"
+  echo "pixels that hit a surface behind in one render and the near one in the other."
+  echo
   echo "### Against vdb_render (same .vdb, same camera, 1024×1024, one thread)"
   echo
   echo '```sh'
@@ -169,6 +176,11 @@ fi
   echo "**$(python3 -c "print(f'{$vr_render_s / $bw_render_s:.2f}')")** (Boxwood's includes expanding"
   echo "the leaves its rays pierce)."
   echo
+  echo "Boxwood is **slower** than vdb_render here, not faster: its leaves are expanded into"
+  echo "boxes on first touch (node allocation dominates; see \`cache.expand_s\` in the stats) and"
+  echo "each ray descends ~5 box levels, where vdb_render's HDDA steps straight through the"
+  echo "tree's dense tables. The masks agree nonetheless, which is what they are compared for."
+  echo
   if [ -s "$large_md" ]; then
     echo "### A large grid through a store"
     echo
@@ -179,6 +191,11 @@ fi
     echo '```'
     echo
     cat "$large_md"
+    echo
+    echo "The store holds every surface leaf's 9³ samples (as doubles: the store's parameter"
+    echo "encoding); the render keeps under the budget by evicting expansions and clusters, and"
+    echo "its image does not depend on the budget (tests: Vdb.SameImageWhateverTheBudgetOrThreads,"
+    echo "VdbCli.StoreRendersTheSameUnderATinyBudget)."
     echo
     echo "![the large grid](img/vdb_large.png)"
     echo

@@ -150,6 +150,7 @@ class VdbLeafExpander final : public Expander {
     // the cells of the octants it pierces rather than all 512.
     std::array<std::vector<Node>, 8> cells;
     std::array<std::vector<Vec3>, 8> centres;
+    for (auto& c : cells) c.reserve(32);  // a surface crosses ~4² of an octant's 4³ cells
     for (int x = 0; x < kVdbLeafDim; ++x)
       for (int y = 0; y < kVdbLeafDim; ++y)
         for (int z = 0; z < kVdbLeafDim; ++z) {
