@@ -10,6 +10,7 @@
 #include "core/vdb_fog.h"
 #include "core/vdb_leaf.h"
 #include "scenes/src/builtin.h"
+#include "scenes/src/scene_json.h"
 #include "store/working_set.h"
 
 namespace boxwood {
@@ -79,6 +80,34 @@ TEST(Vdb, RefinedAndBoxImagesDiffer) {
   Rendered box = render_vdb(load_builtin("vdb"), 0, 2);
   Rendered refined = render_vdb(load_builtin("vdb?refined=1"), 0, 2);
   EXPECT_NE(box.rgb, refined.rgb);
+}
+
+// Bad vdb definitions name the key at fault.
+TEST(Vdb, DefinitionErrorsNameTheKey) {
+  auto error_of = [](const std::string& def) {
+    try {
+      load_scene_text(R"({"materials": {"m": {}}, "definitions": {"g": )" + def +
+                          R"(}, "root": [{"ref": "g"}]})",
+                      "t.json", ".");
+    } catch (const SceneError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(error_of(R"({"type": "vdb"})").find("needs \"file\""), std::string::npos);
+  EXPECT_NE(error_of(R"({"type": "vdb", "file": "builtin:vdb", "accuracy": "exact"})")
+                .find("definitions.g.accuracy"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"type": "vdb", "file": "x.vdb", "voxel": 0.1})").find("voxel"),
+            std::string::npos);
+  EXPECT_NE(
+      error_of(R"({"type": "vdb", "file": "builtin:vdb", "voxel": 7})").find("voxel must be from"),
+      std::string::npos);
+  EXPECT_NE(error_of(R"({"type": "vdb", "file": "builtin:fog", "fog": true, "material": "m"})")
+                .find("extinction"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"type": "vdb", "file": "builtin:vdb", "fog": true})").find("extinction"),
+            std::string::npos);
 }
 
 // A fog volume (the shape as a density grid) dims and tints what is behind

@@ -297,6 +297,24 @@ TEST_F(VdbCli, StoreRendersTheSameUnderATinyBudget) {
   EXPECT_LT(stats["cache"]["budget_bytes"].get<uint64_t>(), 300000u);
 }
 
+TEST_F(VdbCli, FrustumTransformIsRefused) {
+  FloatGrid::Ptr g = test_shape();
+  g->setTransform(openvdb::math::Transform::createFrustumTransform(
+      openvdb::BBoxd({-50, -50, -50}, {50, 50, 50}), 0.5, 2.0, 0.05));
+  write_grids(path("frustum.vdb"), {g});
+  expect_refused(scene(path("frustum.vdb"), "surface"), "the grid's transform is not affine");
+}
+
+TEST_F(VdbCli, LevelSetWithoutSurface) {
+  openvdb::initialize();
+  auto flat = FloatGrid::create(0.15f);  // all outside: no zero crossing
+  flat->setName("surface");
+  flat->setGridClass(openvdb::GRID_LEVEL_SET);
+  flat->tree().setValue({0, 0, 0}, 0.1f);
+  write_grids(path("flat.vdb"), {flat});
+  expect_refused(scene(path("flat.vdb"), "surface"), "has no surface (no zero crossing)");
+}
+
 TEST_F(VdbCli, MissingFile) {
   expect_refused(scene(path("nowhere.vdb"), "surface"), "nowhere.vdb: cannot open");
 }
