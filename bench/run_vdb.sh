@@ -192,8 +192,8 @@ fi
     echo
     cat "$large_md"
     echo
-    echo "The store holds every surface leaf's 9³ samples (as doubles: the store's parameter"
-    echo "encoding); the render keeps under the budget by evicting expansions and clusters, and"
+    echo "The store holds every surface leaf's 9³ samples (two floats to a parameter); the"
+    echo "render keeps under the budget by evicting expansions and clusters, and"
     echo "its image does not depend on the budget (tests: Vdb.SameImageWhateverTheBudgetOrThreads,"
     echo "VdbCli.StoreRendersTheSameUnderATinyBudget)."
     echo

@@ -11,7 +11,8 @@ constexpr size_t kHeader = 3;  // the position of sample (0,0,0) in the brick's 
 constexpr double kStep = 0.5;  // voxels
 
 double sample(const Node& n, int x, int y, int z) {
-  return n.params[kHeader + static_cast<size_t>((x * kVdbSamples + y) * kVdbSamples + z)];
+  return packed_sample(n.params, kHeader,
+                       static_cast<size_t>((x * kVdbSamples + y) * kVdbSamples + z));
 }
 
 // Trilinear density at a point of the brick's frame (clamped to its samples).
@@ -58,14 +59,16 @@ std::optional<Part> add_vdb_fog_brick(GraphBuilder& builder, const VdbLeafSample
   n.half = (hi - lo) / 2;
   n.material = material;
   n.params = {-centre.x, -centre.y, -centre.z};
-  n.params.reserve(kHeader + kVdbLeafValues);
-  for (float v : leaf.values) n.params.push_back(static_cast<double>(std::max(v, 0.0f)));
+  n.params.reserve(kHeader + kPackedSamples);
+  std::array<float, kVdbLeafValues> density;
+  for (size_t k = 0; k < density.size(); ++k) density[k] = std::max(leaf.values[k], 0.0f);
+  pack_samples(density, &n.params);
   // No surface: the area only weighs its summary, which nothing shades.
   return builder.terminal_box(std::move(n), o + centre, 0);
 }
 
 bool is_fog_brick(const Node& n) {
-  return n.kind == NodeKind::Terminal && n.params.size() == kHeader + kVdbLeafValues;
+  return n.kind == NodeKind::Terminal && n.params.size() == kHeader + kPackedSamples;
 }
 
 void march_fog(const Node& n, const Ray& r, double tmin, double tmax,

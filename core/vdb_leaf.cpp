@@ -1,6 +1,7 @@
 #include "core/vdb_leaf.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <stdexcept>
 
@@ -12,7 +13,7 @@ namespace {
 // frame, then the samples. Of a cell: accuracy, the position of its corner
 // (0,0,0) in its frame, then its 8 corners, index dx·4 + dy·2 + dz.
 constexpr size_t kLeafHeader = 4;
-constexpr size_t kLeafParams = kLeafHeader + kVdbLeafValues;
+constexpr size_t kLeafParams = kLeafHeader + kPackedSamples;
 constexpr size_t kCellHeader = 4;
 constexpr size_t kCellParams = kCellHeader + 8;
 
@@ -146,6 +147,8 @@ class VdbLeafExpander final : public Expander {
       throw std::runtime_error("a VDB leaf needs " + std::to_string(kLeafParams) + " parameters");
     double accuracy = d.params[0];
     Vec3 origin{d.params[1], d.params[2], d.params[3]};
+    std::array<float, kVdbLeafValues> values;
+    for (size_t k = 0; k < values.size(); ++k) values[k] = packed_sample(d.params, kLeafHeader, k);
     // Cells grouped by octant (4³ cells each), so a ray tests 8 boxes and then
     // the cells of the octants it pierces rather than all 512.
     std::array<std::vector<Node>, 8> cells;
@@ -154,7 +157,7 @@ class VdbLeafExpander final : public Expander {
     for (int x = 0; x < kVdbLeafDim; ++x)
       for (int y = 0; y < kVdbLeafDim; ++y)
         for (int z = 0; z < kVdbLeafDim; ++z) {
-          Corners c = corners_of(d.params, kLeafHeader, x, y, z);
+          Corners c = corners_of(values, 0, x, y, z);
           if (!holds_surface(c)) continue;
           // The cell's box is the hull of its piece of the zero set.
           Vec3 lo, hi;
@@ -225,8 +228,21 @@ std::optional<Part> add_vdb_leaf(GraphBuilder& builder, const VdbLeafSamples& le
   n.summary.normal = unit_or_up(normal_sum);
   n.params.reserve(kLeafParams);
   n.params = {static_cast<double>(accuracy), -centre.x, -centre.y, -centre.z};
-  for (float v : leaf.values) n.params.push_back(static_cast<double>(v));
+  pack_samples(leaf.values, &n.params);
   return builder.deferred(std::move(n), Affine::translate(-(o + centre)), count);
+}
+
+void pack_samples(const std::array<float, kVdbLeafValues>& v, std::vector<double>* out) {
+  for (size_t k = 0; k < v.size(); k += 2) {
+    uint32_t lo = std::bit_cast<uint32_t>(v[k]);
+    uint32_t hi = k + 1 < v.size() ? std::bit_cast<uint32_t>(v[k + 1]) : 0;
+    out->push_back(std::bit_cast<double>(uint64_t{hi} << 32 | lo));
+  }
+}
+
+float packed_sample(const std::vector<double>& p, size_t base, size_t k) {
+  uint64_t bits = std::bit_cast<uint64_t>(p[base + k / 2]);
+  return std::bit_cast<float>(static_cast<uint32_t>(k % 2 ? bits >> 32 : bits));
 }
 
 bool is_voxel_cell(const Node& n) {

@@ -34,6 +34,13 @@ struct VdbLeafSamples {
   float at(int x, int y, int z) const { return values[(x * kVdbSamples + y) * kVdbSamples + z]; }
 };
 
+// Samples are kept two floats to a parameter (parameters are doubles; OpenVDB's
+// samples are floats anyway), which halves a leaf in memory and in a store.
+// A finite float pair never makes a NaN, so the bits survive every copy.
+constexpr size_t kPackedSamples = (kVdbLeafValues + 1) / 2;
+void pack_samples(const std::array<float, kVdbLeafValues>& v, std::vector<double>* out);
+float packed_sample(const std::vector<double>& p, size_t base, size_t k);
+
 // The deferred node of a leaf, in a frame centred on its surface cells, with
 // `def_to_node` the map from index space; nullopt when no cell of the leaf
 // holds surface. `area` gets the number of surface cells.
