@@ -153,9 +153,10 @@ fi
   echo "The same shape (builtin:vdb: a dodecahedron joined with a sphere, a spherical bite out) at"
   echo "1×, 2× and 4× the finest voxel. A box hit (the middle of the ray's chord through the box of"
   echo "a surface cell) costs no field evaluation; a refined hit solves for the trilinear zero in"
-  echo "the cell, about 40 % more time for 20–60× less error. Coarser grids are cheaper to trace"
-  echo "(fewer leaves to expand) and their error grows with the voxel. Max errors are silhouette"
-  echo "pixels that hit a surface behind in one render and the near one in the other."
+  echo "the cell: 10–60× less error for a little more time (0–50 % in our runs: the machine is"
+  echo "shared, its load is above, so single timings are noisy). Coarser grids are cheaper to"
+  echo "trace (fewer leaves to expand) and their error grows with the voxel. Max errors are"
+  echo "silhouette pixels that hit a surface behind in one render and the near one in the other."
   echo
   echo "### Against vdb_render (same .vdb, same camera, 1024×1024, one thread)"
   echo
