@@ -44,8 +44,8 @@ struct Enumerator {
 Hit instance_hit(const TerminalInstance& inst, const Ray& world, double t) {
   Hit h;
   h.t = t;
-  Vec3 local_hit = transform(inst.world_to_local, world).at(t);
-  h.normal = normalize(inst.world_to_local.transpose_vector(shading_normal(*inst.node, local_hit)));
+  Ray local = transform(inst.world_to_local, world);
+  h.normal = normalize(inst.world_to_local.transpose_vector(surface_normal(*inst.node, local, t)));
   h.geom_normal = normalize(inst.world_to_local.transpose_vector(geometric_normal(*inst.node)));
   h.material = inst.node->material;
   h.surface = inst.surface;

@@ -7,6 +7,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <mutex>
 #include <numeric>
 #include <stdexcept>
@@ -72,13 +73,23 @@ namespace {
 template <class Tile>
 void for_each_tile(int count, int threads, const Tile& tile) {
 #if defined(__SANITIZE_THREAD__)
+  // A tile's exception reaches the caller, as parallel_for's does.
   std::atomic<int> next{0};
+  std::mutex failed_mutex;
+  std::exception_ptr failed;
   std::vector<std::thread> pool;
   for (int t = 0; t < threads; ++t)
     pool.emplace_back([&] {
-      for (int i = next++; i < count; i = next++) tile(i);
+      try {
+        for (int i = next++; i < count; i = next++) tile(i);
+      } catch (...) {
+        std::lock_guard lock(failed_mutex);
+        if (!failed) failed = std::current_exception();
+        next = count;
+      }
     });
   for (std::thread& th : pool) th.join();
+  if (failed) std::rethrow_exception(failed);
 #else
   tbb::task_arena arena(threads);
   arena.execute([&] {

@@ -3,11 +3,14 @@
 #include <cmath>
 #include <vector>
 
+#include "core/vdb_leaf.h"
+
 namespace boxwood {
 
 bool intersect_terminal(const Node& n, const Ray& r, double tmin, double tmax, double* t) {
   int k = flat_axis(n.half);
   if (k < 0) {
+    if (is_voxel_cell(n)) return intersect_voxel_cell(n, r, tmin, tmax, t);
     Interval iv;
     if (!slab_test(n.half, r, -kInfinity, kInfinity, &iv)) return false;
     if (iv.t0 < tmin || iv.t0 > tmax) return false;
@@ -75,6 +78,15 @@ void set_normal_plane(Node& n, std::span<const Vec3> corners, std::span<const Ve
       q[3 * static_cast<size_t>(j) + static_cast<size_t>(c)] = det3(a) / det;
     }
   n.params = std::move(q);
+}
+
+Vec3 surface_normal(const Node& n, const Ray& r, double t) {
+  Vec3 p = r.at(t);
+  return is_refined_cell(n) ? voxel_cell_normal(n, p) : shading_normal(n, p);
+}
+
+double terminal_uncertainty(const Node& n, const Ray& r) {
+  return is_voxel_cell(n) ? 2 * length(n.half) / length(r.d) : 0.0;
 }
 
 Vec3 geometric_normal(const Node& n) {

@@ -12,8 +12,9 @@
 #include "core/tree_expander.h"
 #include "scenes/src/bpt.h"
 #include "scenes/src/city.h"
-#include "scenes/src/teapot_data.h"
 #include "scenes/src/mesh_definition.h"
+#include "scenes/src/teapot_data.h"
+#include "scenes/src/vdb_import.h"
 
 namespace boxwood {
 
@@ -126,7 +127,9 @@ void SceneReader::read_materials() {
   for (const auto& [name, m] : object(doc_["materials"], "materials").items()) {
     std::string w = "materials." + name;
     object(m, w);
-    only_keys(m, w, {"diffuse", "ambient", "specular", "shininess", "reflect", "transmit", "ior"});
+    only_keys(m, w,
+              {"diffuse", "ambient", "specular", "shininess", "reflect", "transmit", "ior",
+               "extinction"});
     Material mat;
     mat.name = name;
     if (m.contains("diffuse")) mat.diffuse = vec3(m["diffuse"], w + ".diffuse");
@@ -136,8 +139,9 @@ void SceneReader::read_materials() {
     mat.reflect = number_or(m, "reflect", mat.reflect, w);
     mat.transmit = number_or(m, "transmit", mat.transmit, w);
     mat.ior = number_or(m, "ior", mat.ior, w);
+    mat.extinction = number_or(m, "extinction", mat.extinction, w);
     if (mat.ior <= 0) fail(w + ".ior", "must be positive");
-    for (double v : {mat.ambient, mat.specular, mat.reflect, mat.transmit})
+    for (double v : {mat.ambient, mat.specular, mat.reflect, mat.transmit, mat.extinction})
       if (v < 0) fail(w, "coefficients must not be negative");
     if (name == "default") {
       materials_[0] = mat;
@@ -311,18 +315,40 @@ Part SceneReader::build(const json& def, const std::string& w) {
       return add_tree(*builder_, t);
     }
     if (type == "mesh") {
-      MeshContext mc{*graph_, *builder_, base_dir_,
-                     [&](const std::string& n) { return material(n, w + ".material"); },
-                     [this](const std::string& n, const Material& m) {
-                       return generated_material(n, m);
-                     }};
+      MeshContext mc{
+          *graph_, *builder_, base_dir_,
+          [&](const std::string& n) { return material(n, w + ".material"); },
+          [this](const std::string& n, const Material& m) { return generated_material(n, m); }};
       MeshStats stats;
       Part p = build_mesh_definition(def, mc, &stats);
       merged_ += stats.merged;
       return p;
     }
-    if (type == "vdb")
-      fail(w + ".type", "definition type '" + type + "' is not supported by this build yet");
+    if (type == "vdb") {
+      only_keys(def, w, {"type", "file", "grid", "material", "accuracy", "voxel", "fog"});
+      if (!def.contains("file")) fail(w, "a vdb definition needs \"file\" (a .vdb file)");
+      VdbDefinition v;
+      v.file = string(def["file"], w + ".file");
+      bool builtin = v.file == "builtin:vdb" || v.file == "builtin:fog";
+      if (!builtin && v.file.front() != '/') v.file = base_dir_ + "/" + v.file;
+      if (def.contains("grid")) v.grid = string(def["grid"], w + ".grid");
+      if (def.contains("accuracy")) {
+        std::string a = string(def["accuracy"], w + ".accuracy");
+        if (a != "box" && a != "refined") fail(w + ".accuracy", "expected \"box\" or \"refined\"");
+        v.accuracy = a == "box" ? VdbAccuracy::Box : VdbAccuracy::Refined;
+      }
+      if (def.contains("voxel") && !builtin)
+        fail(w + ".voxel", "only a builtin grid takes a voxel size (a file has its own)");
+      v.voxel = number_or(def, "voxel", v.voxel, w);
+      v.material = material_of(def, w);
+      if (def.contains("fog")) {
+        if (!def["fog"].is_boolean()) fail(w + ".fog", "expected true or false");
+        v.fog = def["fog"].get<bool>();
+      }
+      if (v.fog && !(materials_[v.material].extinction > 0))
+        fail(w + ".material", "a fog needs a material with \"extinction\" > 0");
+      return add_vdb(*builder_, v);
+    }
   } catch (const std::invalid_argument& e) {
     fail(w, e.what());
   }
@@ -401,8 +427,10 @@ void SceneReader::read_effects(Scene& s) {
       s.effects.reflection = true;
     else if (name == "refraction")
       s.effects.refraction = true;
+    else if (name == "volumes")
+      s.effects.volumes = true;
     else
-      fail(where, "unknown effect '" + name + "' (shadows, reflection, refraction)");
+      fail(where, "unknown effect '" + name + "' (shadows, reflection, refraction, volumes)");
   };
   if (e.is_array()) {
     for (size_t i = 0; i < e.size(); ++i) {
@@ -421,7 +449,10 @@ void SceneReader::read_effects(Scene& s) {
       continue;
     }
     if (!it.value().is_boolean()) fail(w + "." + it.key(), "expected true or false");
-    if (it.value().get<bool>()) set(it.key(), w + "." + it.key());
+    if (it.key() == "volumes")  // on by default: a medium's scene may turn it off
+      s.effects.volumes = it.value().get<bool>();
+    else if (it.value().get<bool>())
+      set(it.key(), w + "." + it.key());
   }
 }
 
