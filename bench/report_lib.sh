@@ -3,6 +3,18 @@
 # section of docs/BENCHMARKS.md. Source it after setting BOXWOOD, PREFIX (the
 # plots' name prefix, docs/img/PREFIX_NAME.png) and work (a scratch folder).
 
+# The common start of a run script: the binary (built if missing), gnuplot,
+# docs/img, a scratch folder `work` removed on exit, and `load`, the load
+# average before the run.
+bench_setup() {  # SCRIPT_NAME
+  if [ ! -x "$BOXWOOD" ]; then bash tools/build.sh; fi
+  command -v gnuplot >/dev/null || { echo "$1: gnuplot is missing (bash tools/setup.sh)" >&2; exit 1; }
+  mkdir -p docs/img
+  work=$(mktemp -d)
+  trap 'rm -rf "$work"' EXIT
+  load=$(cut -d' ' -f1-3 /proc/loadavg)
+}
+
 # Runs one report; its command, as run, goes into the doc above its table.
 # A report with a plot gets --plot docs/img/PREFIX_NAME.png.
 report() {  # NAME [--no-plot] ARGS...

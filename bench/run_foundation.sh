@@ -18,16 +18,10 @@ SIZE=${SIZE:-1024x768}
 DOC=${DOC:-docs/BENCHMARKS.md}
 HEADING='## Foundation (issue 2)'
 
-if [ ! -x "$BOXWOOD" ]; then bash tools/build.sh; fi
-command -v gnuplot >/dev/null || { echo "run_foundation: gnuplot is missing (bash tools/setup.sh)" >&2; exit 1; }
-mkdir -p docs/img
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-load=$(cut -d' ' -f1-3 /proc/loadavg)
-
 PREFIX=foundation
 # shellcheck source=bench/report_lib.sh
 source bench/report_lib.sh
+bench_setup run_foundation
 
 report throughput throughput "$SCENE" --size "$SIZE" --threads-list 1,2 --repeats "$REPEATS"
 report spp spp "$SCENE" --size "$SIZE" --spp-list 1,4,16 --reference-spp 64 --repeats "$REPEATS"

@@ -16,16 +16,10 @@ SIZE=${SIZE:-640x480}
 DOC=${DOC:-docs/BENCHMARKS.md}
 HEADING='## Lazy expansion: patches and trees (issue 4)'
 
-if [ ! -x "$BOXWOOD" ]; then bash tools/build.sh; fi
-command -v gnuplot >/dev/null || { echo "run_patches: gnuplot is missing (bash tools/setup.sh)" >&2; exit 1; }
-mkdir -p docs/img
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-load=$(cut -d' ' -f1-3 /proc/loadavg)
-
 PREFIX=patches
 # shellcheck source=bench/report_lib.sh
 source bench/report_lib.sh
+bench_setup run_patches
 
 report coherence --no-plot coherence builtin:teapot --size "$SIZE" --threads 1 --repeats "$REPEATS"
 report coherence_forest --no-plot coherence scenes/forest.json --size "$SIZE" --threads 1 \
