@@ -5,7 +5,7 @@ cd "$(dirname "$0")/.."
 bash tools/setup.sh
 bash tools/build.sh
 mkdir -p out
-for scene in city; do
+for scene in city teapot vdb; do
   ./build/server/boxwood info "builtin:$scene"
   ./build/server/boxwood render "builtin:$scene" -o "out/$scene.png" --size 1024x768 \
     --stats "out/$scene.json"
