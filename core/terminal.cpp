@@ -38,16 +38,6 @@ bool intersect_terminal(const Node& n, const Ray& r, double tmin, double tmax, d
   return true;
 }
 
-Vec3 shading_normal(const Node& n, Vec3 p) {
-  if (n.params.size() != kNormalPlaneParams) return n.normal;
-  int k = flat_axis(n.half);
-  double u = p[(k + 1) % 3], v = p[(k + 2) % 3];
-  const double* q = n.params.data();
-  Vec3 s{q[0] + u * q[3] + v * q[6], q[1] + u * q[4] + v * q[7], q[2] + u * q[5] + v * q[8]};
-  double len = length(s);
-  return len > 0 ? s / len : n.normal;
-}
-
 void set_normal_plane(Node& n, std::span<const Vec3> corners, std::span<const Vec3> normals) {
   int k = flat_axis(n.half);
   if (k < 0 || corners.size() < 3 || corners.size() != normals.size()) return;
@@ -79,6 +69,21 @@ void set_normal_plane(Node& n, std::span<const Vec3> corners, std::span<const Ve
     }
   n.params = std::move(q);
 }
+
+namespace {
+
+// The normal plane's value at local point p (unit length), or the data's normal.
+Vec3 shading_normal(const Node& n, Vec3 p) {
+  if (n.params.size() != kNormalPlaneParams) return n.normal;
+  int k = flat_axis(n.half);
+  double u = p[(k + 1) % 3], v = p[(k + 2) % 3];
+  const double* q = n.params.data();
+  Vec3 s{q[0] + u * q[3] + v * q[6], q[1] + u * q[4] + v * q[7], q[2] + u * q[5] + v * q[8]};
+  double len = length(s);
+  return len > 0 ? s / len : n.normal;
+}
+
+}  // namespace
 
 Vec3 surface_normal(const Node& n, const Ray& r, double t) {
   Vec3 p = r.at(t);

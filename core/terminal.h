@@ -32,10 +32,6 @@ Vec3 geometric_normal(const Node& n);
 // of intersect_terminal), held in `params` as n0, gu, gv (9 numbers).
 constexpr size_t kNormalPlaneParams = 9;
 
-// The shading normal (unit length) at local point p of a terminal: the normal
-// plane's value there, or the data's normal.
-Vec3 shading_normal(const Node& n, Vec3 p);
-
 // Fits the normal plane of a flat terminal to the normals at its corners
 // (points in the node's frame): exact for a triangle, least squares for a
 // polygon. Leaves the node as it is when the corners are collinear or the node

@@ -97,19 +97,19 @@ double Tracer::transmittance(RayType type, const Ray& world, double tmin, double
 
 void Tracer::record_surface(Search& s, double t, const Frame& f, int depth, const Node& n,
                             Vec3 normal_local, Vec3 geom_local, double uncertainty) {
-  if (s.nearest) {
-    if (t >= s.best.t) return;
-    s.best.t = t;
-    s.tmax = t;
-    s.best.normal = f.normal_to_world(normal_local);
-    s.best.geom_normal = f.normal_to_world(geom_local);
-    s.best.material = n.material;
-    s.best.surface = f.path;
-    s.best.depth = depth;
-    s.best.summary = false;
-    s.best.uncertainty = uncertainty;
-    return;
-  }
+  if (t >= s.best.t) return;
+  s.best.t = t;
+  s.tmax = t;
+  s.best.normal = f.normal_to_world(normal_local);
+  s.best.geom_normal = f.normal_to_world(geom_local);
+  s.best.material = n.material;
+  s.best.surface = f.path;
+  s.best.depth = depth;
+  s.best.summary = false;
+  s.best.uncertainty = uncertainty;
+}
+
+void Tracer::attenuate(Search& s, const Node& n) {
   double kt = n.material < scene_.materials.size() ? scene_.materials[n.material].transmit : 0.0;
   s.transmit *= kt;
   if (s.transmit == 0.0) s.done = true;
@@ -173,7 +173,10 @@ void Tracer::visit(Search& s, const Node& node, const Ray& r, const Frame& f, in
     if (is_fog_brick(node)) return visit_medium(s, node, r);
     double t;
     if (f.path != s.exclude && intersect_terminal(node, r, s.tmin, s.tmax, &t)) {
-      if (s.nearest && t >= s.best.t) return;
+      if (!s.nearest) return attenuate(s, node);
+      if (t >= s.best.t) return;
+      // Normals only for a hit that improves the best: a refined cell's is
+      // a trilinear gradient.
       Vec3 normal = surface_normal(node, r, t);
       Vec3 geom = is_refined_cell(node) ? normal : geometric_normal(node);
       record_surface(s, t, f, depth, node, normal, geom, terminal_uncertainty(node, r));
@@ -213,9 +216,14 @@ void Tracer::visit(Search& s, const Node& node, const Ray& r, const Frame& f, in
       // Small enough: the expansion's surface is within tolerance of this box,
       // so the box is the point-box the paper's subdivision ends at.
       if (s.fp.tol_px > 0 && size < s.fp.tol_px * footprint) {
-        if (cf.path != s.exclude && c.t0 > s.tmin)
-          record_surface(s, c.t0, cf, depth + 1, *child, child->summary.normal,
-                         child->summary.normal, size);
+        if (cf.path != s.exclude && c.t0 > s.tmin) {
+          if (s.nearest) {
+            record_surface(s, c.t0, cf, depth + 1, *child, child->summary.normal,
+                           child->summary.normal, size);
+          } else {
+            attenuate(s, *child);
+          }
+        }
         continue;
       }
       hold = scene_.nodes->expand(e.child, *child);

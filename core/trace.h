@@ -96,9 +96,12 @@ class Tracer {
   void search(Search& s, const Ray& world);
   void visit(Search& s, const Node& node, const Ray& r, const Frame& f, int depth);
   bool gather(Search& s, const Node& node, const Ray& r, size_t* begin);
-  // Normals in n's frame: the shading one (surface_normal) and the geometric.
+  // A nearest-hit search meets n at t. Normals in n's frame: the shading one
+  // (surface_normal) and the geometric.
   void record_surface(Search& s, double t, const Frame& f, int depth, const Node& n,
                       Vec3 normal_local, Vec3 geom_local, double uncertainty);
+  // An any-hit search passes through n: its k_t attenuates the light.
+  void attenuate(Search& s, const Node& n);
   void record_summary(Search& s, double t, const Frame& f, int depth, const Summary& sum,
                       double size);
 

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <stdexcept>
 #include <thread>
+#include <utility>
 
 #include "server/bench_ladder.h"
 
@@ -49,6 +50,18 @@ std::string best_of_text(int repeats) {
 
 void say(const BenchTarget& t, const std::string& line) {
   if (t.log) t.log(line);
+}
+
+// One knob of the render settings stepped through `values`.
+LadderSpec knob_spec(const BenchTarget& t, Column knob, std::vector<double> values,
+                     double reference, double threshold) {
+  LadderSpec spec;
+  spec.parameter = std::move(knob);
+  spec.values = std::move(values);
+  spec.reference = reference;
+  spec.repeats = t.repeats;
+  spec.threshold = threshold;
+  return spec;
 }
 
 Report ladder_report(const BenchTarget& t, const LadderSpec& spec, const RungRenderer& render,
@@ -128,12 +141,8 @@ Report throughput_report(const BenchTarget& t, const std::vector<int>& threads) 
 
 Report spp_report(const BenchTarget& t, const std::vector<int>& spp, int reference_spp,
                   double threshold) {
-  LadderSpec spec;
-  spec.parameter = {"spp", "spp", 0};
-  for (int v : spp) spec.values.push_back(v);
-  spec.reference = reference_spp;
-  spec.repeats = t.repeats;
-  spec.threshold = threshold;
+  LadderSpec spec = knob_spec(t, {"spp", "spp", 0}, std::vector<double>(spp.begin(), spp.end()),
+                              reference_spp, threshold);
   auto render_at = [&](double v) {
     RenderSettings s = t.base;
     s.spp = static_cast<int>(v);
@@ -145,12 +154,7 @@ Report spp_report(const BenchTarget& t, const std::vector<int>& spp, int referen
 
 Report lod_report(const BenchTarget& t, const std::vector<double>& lod, double reference_lod,
                   double threshold) {
-  LadderSpec spec;
-  spec.parameter = {"lod (px)", "lod", 2};
-  spec.values = lod;
-  spec.reference = reference_lod;
-  spec.repeats = t.repeats;
-  spec.threshold = threshold;
+  LadderSpec spec = knob_spec(t, {"lod (px)", "lod", 2}, lod, reference_lod, threshold);
   auto render_at = [&](double v) {
     RenderSettings s = t.base;
     s.lod_px = v;
@@ -162,12 +166,7 @@ Report lod_report(const BenchTarget& t, const std::vector<double>& lod, double r
 
 Report tol_report(const BenchTarget& t, const std::vector<double>& tol, double reference_tol,
                   double threshold) {
-  LadderSpec spec;
-  spec.parameter = {"tol (px)", "tol", 3};
-  spec.values = tol;
-  spec.reference = reference_tol;
-  spec.repeats = t.repeats;
-  spec.threshold = threshold;
+  LadderSpec spec = knob_spec(t, {"tol (px)", "tol", 3}, tol, reference_tol, threshold);
   auto render_at = [&](double v) {
     RenderSettings s = t.base;
     s.tol_px = v;
