@@ -74,7 +74,8 @@ echo "bench: ${bw_cmd[*]}" >&2
 bw_s=$(seconds "${bw_cmd[@]}")
 echo "bench: ${vr_cmd[*]}" >&2
 vr_s=$(seconds "${vr_cmd[@]}")
-vr_render_s=$(sed -n 's/.*completed in \([0-9.]*\) sec.*/\1/p' "$work/last.log" | head -1)
+# vdb_render -v times two steps, "reading ..." then "ray-tracing ...": the second.
+vr_render_s=$(sed -n '/ray-tracing/,$s/.*completed in \([0-9.]*\) sec.*/\1/p' "$work/last.log" | head -1)
 bw_render_s=$(python3 -c "import json; print(f\"{json.load(open('$work/bw_stats.json'))['time_s']:.2f}\")")
 oiiotool "$work/bw.png" -ch R,G,B -o "$work/bw.ppm"
 oiiotool "$work/vr.png" -ch R,G,B -o "$work/vr.ppm"

@@ -9,7 +9,8 @@ namespace boxwood {
 
 size_t node_bytes(const Node& n) {
   size_t b = sizeof(Node) + n.edges.capacity() * sizeof(Edge) +
-             n.bounds.capacity() * sizeof(HalfPlane) + n.params.capacity() * sizeof(double);
+             n.bounds.capacity() * sizeof(HalfPlane) + n.params.capacity() * sizeof(double) +
+             (n.inline_children.capacity() - n.inline_children.size()) * sizeof(Node);
   for (const Node& c : n.inline_children) b += node_bytes(c);
   return b;
 }

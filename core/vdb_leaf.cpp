@@ -129,6 +129,7 @@ Node inline_group(std::vector<Node> kids, const std::vector<Vec3>& centres, cons
   g.material = material;
   g.summary = base;
   g.summary.normal = unit_or_up(normal_sum);
+  g.edges.reserve(kids.size());
   for (size_t i = 0; i < kids.size(); ++i) {
     Edge e;
     e.to_child = Affine::translate(-(centres[i] - *centre));
@@ -150,35 +151,51 @@ class VdbLeafExpander final : public Expander {
     std::array<float, kVdbLeafValues> values;
     for (size_t k = 0; k < values.size(); ++k) values[k] = packed_sample(d.params, kLeafHeader, k);
     // Cells grouped by octant (4³ cells each), so a ray tests 8 boxes and then
-    // the cells of the octants it pierces rather than all 512.
-    std::array<std::vector<Node>, 8> cells;
-    std::array<std::vector<Vec3>, 8> centres;
-    for (auto& c : cells) c.reserve(32);  // a surface crosses ~4² of an octant's 4³ cells
+    // the cells of the octants it pierces rather than all 512. Counted first:
+    // an expansion is made on a ray's first touch, and its vectors sized
+    // exactly are what it costs in memory (and in page faults) to keep.
+    auto octant = [](int x, int y, int z) { return (x / 4) * 4 + (y / 4) * 2 + z / 4; };
+    std::array<uint16_t, kVdbLeafDim * kVdbLeafDim * kVdbLeafDim> surface;
+    std::array<size_t, 8> count{};
+    size_t n_surface = 0;
     for (int x = 0; x < kVdbLeafDim; ++x)
       for (int y = 0; y < kVdbLeafDim; ++y)
-        for (int z = 0; z < kVdbLeafDim; ++z) {
-          Corners c = corners_of(values, 0, x, y, z);
-          if (!holds_surface(c)) continue;
-          // The cell's box is the hull of its piece of the zero set.
-          Vec3 lo, hi;
-          for (int a = 0; a < 3; ++a) zero_range(c, a, &lo[a], &hi[a]);
-          Vec3 mid = (lo + hi) / 2;
-          Node cell;
-          cell.kind = NodeKind::Terminal;
-          cell.half = (hi - lo) / 2;
-          cell.material = d.material;
-          cell.normal = unit_or_up(gradient(c, {0.5, 0.5, 0.5}));
-          cell.summary = d.summary;
-          cell.summary.normal = cell.normal;
-          cell.params.reserve(kCellParams);
-          cell.params = {accuracy, -mid.x, -mid.y, -mid.z};
-          cell.params.insert(cell.params.end(), c.begin(), c.end());
-          int oct = (x / 4) * 4 + (y / 4) * 2 + z / 4;
-          cells[oct].push_back(std::move(cell));
-          centres[oct].push_back(origin + Vec3{x + mid.x, y + mid.y, z + mid.z});
-        }
+        for (int z = 0; z < kVdbLeafDim; ++z)
+          if (holds_surface(corners_of(values, 0, x, y, z))) {
+            surface[n_surface++] = static_cast<uint16_t>((x * kVdbLeafDim + y) * kVdbLeafDim + z);
+            ++count[octant(x, y, z)];
+          }
+    std::array<std::vector<Node>, 8> cells;
+    std::array<std::vector<Vec3>, 8> centres;
+    for (int k = 0; k < 8; ++k) cells[k].reserve(count[k]), centres[k].reserve(count[k]);
+    for (size_t i = 0; i < n_surface; ++i) {
+      int x = surface[i] / (kVdbLeafDim * kVdbLeafDim), y = surface[i] / kVdbLeafDim % kVdbLeafDim,
+          z = surface[i] % kVdbLeafDim;
+      Corners c = corners_of(values, 0, x, y, z);
+      // The cell's box is the hull of its piece of the zero set.
+      Vec3 lo, hi;
+      for (int a = 0; a < 3; ++a) zero_range(c, a, &lo[a], &hi[a]);
+      Vec3 mid = (lo + hi) / 2;
+      Node cell;
+      cell.kind = NodeKind::Terminal;
+      cell.half = (hi - lo) / 2;
+      cell.material = d.material;
+      cell.normal = unit_or_up(gradient(c, {0.5, 0.5, 0.5}));
+      cell.summary = d.summary;
+      cell.summary.normal = cell.normal;
+      cell.params.reserve(kCellParams);
+      cell.params = {accuracy, -mid.x, -mid.y, -mid.z};
+      cell.params.insert(cell.params.end(), c.begin(), c.end());
+      int oct = octant(x, y, z);
+      cells[oct].push_back(std::move(cell));
+      centres[oct].push_back(origin + Vec3{x + mid.x, y + mid.y, z + mid.z});
+    }
     std::vector<Node> octants;
     std::vector<Vec3> octant_centres;
+    size_t n_octants = static_cast<size_t>(
+        std::count_if(count.begin(), count.end(), [](size_t c) { return c > 0; }));
+    octants.reserve(n_octants);
+    octant_centres.reserve(n_octants);
     for (int k = 0; k < 8; ++k) {
       if (cells[k].empty()) continue;
       Vec3 centre;
@@ -256,19 +273,24 @@ bool is_refined_cell(const Node& n) {
 bool intersect_voxel_cell(const Node& n, const Ray& r, double tmin, double tmax, double* t) {
   Interval iv;
   if (!slab_test(n.half, r, -kInfinity, kInfinity, &iv)) return false;
+  Corners c = cell_corners(n);
+  auto f = [&](double s) { return field(c, to_cell(n, r.at(s))); };
+  auto crosses = [](double fa, double fb) { return (fa < 0) != (fb < 0) || fa == 0 || fb == 0; };
   if (!is_refined_cell(n)) {
-    // The plain box: the middle of the ray's chord through the box, which is
-    // within half the chord of the surface the box holds. A ray that starts
-    // inside leaves without a hit, as from any point-box.
+    // The plain box: the middle of the ray's chord through the box, within
+    // half the chord of the surface. A ray may pierce the box of a curved
+    // piece of surface without crossing it, so the chord must change sign at
+    // its ends or middle: three field values, no root finding. A ray that
+    // starts inside leaves without a hit, as from any point-box.
     double mid = (iv.t0 + iv.t1) / 2;
     if (iv.t0 < tmin || mid > tmax) return false;
+    double f0 = f(iv.t0), fm = f(mid), f1 = f(iv.t1);
+    if (!crosses(f0, fm) && !crosses(fm, f1)) return false;
     *t = mid;
     return true;
   }
   double ta = std::max(iv.t0, tmin), tb = std::min(iv.t1, tmax);
   if (!(ta <= tb)) return false;
-  Corners c = cell_corners(n);
-  auto f = [&](double s) { return field(c, to_cell(n, r.at(s))); };
   // March in steps to the first sign change, then bisect it.
   constexpr int kSteps = 8, kBisections = 40;
   double a = ta, fa = f(ta);

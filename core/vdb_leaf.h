@@ -20,7 +20,8 @@ constexpr int kVdbSamples = kVdbLeafDim + 1;  // samples per edge: a leaf's cell
 constexpr int kVdbLeafValues = kVdbSamples * kVdbSamples * kVdbSamples;
 
 // How a surface cell is hit: in its box (the paper's point-box, here the middle
-// of the ray's chord through it, normal the gradient at the cell's centre), or
+// of the ray's chord through it when the chord changes sign, normal the
+// gradient at the cell's centre), or
 // at the zero crossing of the trilinear field along the ray, normal the
 // gradient there.
 enum class VdbAccuracy { Box = 0, Refined = 1 };
@@ -52,7 +53,8 @@ bool is_voxel_cell(const Node& n);
 // A voxel cell hit at the field's zero crossing (VdbAccuracy::Refined).
 bool is_refined_cell(const Node& n);
 // The hit in a voxel cell, in the cell's frame. Box: the middle of the ray's
-// chord through the box (the box bounds the cell's piece of the zero set).
+// chord through the box (the box bounds the cell's piece of the zero set),
+// taken when the field changes sign along the chord (ends and middle).
 // Refined: the first zero of the trilinear field along the ray within
 // [tmin, tmax] and the box.
 bool intersect_voxel_cell(const Node& n, const Ray& r, double tmin, double tmax, double* t);

@@ -1,8 +1,18 @@
-add_library(boxwood_frontend source.cpp image_io.cpp stats_json.cpp cli_parse.cpp)
+add_library(boxwood_frontend source.cpp image_io.cpp png_codec.cpp oiio_codec.cpp stats_json.cpp
+  cli_parse.cpp)
 # The bench reports live in the library so that tests can run them.
 target_sources(boxwood_frontend PRIVATE bench_table.cpp bench_plot.cpp bench_ladder.cpp bench_reports.cpp)
 boxwood_target(boxwood_frontend)
-target_link_libraries(boxwood_frontend PUBLIC boxwood_scenes PkgConfig::OIIO nlohmann_json::nlohmann_json)
+target_link_libraries(boxwood_frontend PUBLIC boxwood_scenes PNG::PNG nlohmann_json::nlohmann_json)
+# OpenImageIO only in a module loaded on first use (server/oiio_codec.h).
+add_library(boxwood_oiio MODULE oiio_module.cpp)
+boxwood_target(boxwood_oiio)
+target_link_libraries(boxwood_oiio PRIVATE PkgConfig::OIIO)
+add_dependencies(boxwood_frontend boxwood_oiio)
+target_link_libraries(boxwood_frontend PRIVATE ${CMAKE_DL_LIBS})
+target_compile_definitions(boxwood_frontend PRIVATE
+  BOXWOOD_OIIO_MODULE_NAME="$<TARGET_FILE_NAME:boxwood_oiio>"
+  BOXWOOD_OIIO_MODULE_PATH="$<TARGET_FILE:boxwood_oiio>")
 # Stores and the working set (issue 3): `build`, and stores as SOURCE.
 target_link_libraries(boxwood_frontend PUBLIC boxwood_store)
 

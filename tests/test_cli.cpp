@@ -150,7 +150,7 @@ TEST_F(Cli, UnknownBuiltinOrCommand) {
 
 TEST_F(Cli, GoodRendersReadBackWithTheRightSize) {
   std::string s = scene_file();
-  for (const char* ext : {"png", "exr", "tif"}) {
+  for (const char* ext : {"png", "jpg", "exr", "tif"}) {
     std::string out = path(std::string("img.") + ext);
     Run r = run("render " + s + " -o " + out + " --size 40x30 --threads 2");
     ASSERT_EQ(r.code, 0) << r.err;
@@ -161,6 +161,22 @@ TEST_F(Cli, GoodRendersReadBackWithTheRightSize) {
     for (float v : img.rgb) peak = std::max(peak, v);
     EXPECT_GT(peak, 0.05f) << ext << ": the box is visible";
   }
+}
+
+// OpenImageIO is a module loaded for the formats that need it: a PNG render
+// never maps its libraries (half a second of dynamic linking), an EXR does.
+TEST_F(Cli, OnlyFormatsOtherThanPngLoadOpenImageIo) {
+  std::string s = scene_file();
+  auto loads_oiio = [&](const std::string& ext) {
+    std::string cmd = "LD_DEBUG=files exec " + std::string(BOXWOOD_BIN) + " render " + s + " -o " +
+                      path("o." + ext) + " --size 8x8 >/dev/null 2>" + path("ld") + " </dev/null";
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << ext;
+    std::string log = slurp(path("ld"));
+    EXPECT_THAT(log, HasSubstr("libboxwood_frontend")) << "LD_DEBUG shows the libraries loaded";
+    return log.find("libOpenImageIO") != std::string::npos;
+  };
+  EXPECT_FALSE(loads_oiio("png"));
+  EXPECT_TRUE(loads_oiio("exr"));
 }
 
 TEST_F(Cli, InfoReportsThePapersCityCounts) {

@@ -181,14 +181,13 @@ Affine general_affine() {
                          compose(shear, Affine::scale({0.04, 0.06, 0.05}))));
 }
 
-// A voxel box is hit in the middle of the ray's chord through it: within half
-// the chord of the surface when the ray crosses the surface in that box, but a
-// ray may pierce a box near the surface and cross it only a box later.
+// A voxel box is hit in the middle of the ray's chord through it, taken only
+// when the field changes sign along the chord: within half the chord (at most
+// √3/2 voxel) of the surface.
 TEST(VdbOpenvdb, BoxHitsAgreeWithLevelSetRayIntersector) {
   for (const Affine& t : {uniform(), non_uniform(), general_affine()}) {
     Agreement a = expect_agreement("box", t);
-    EXPECT_GE(a.within(1.0), 0.95);
-    EXPECT_GE(a.within(2.0), 0.985);
+    EXPECT_GE(a.within(1.0), 0.999);
   }
 }
 
@@ -198,7 +197,7 @@ TEST(VdbOpenvdb, BoxHitsAgreeWithLevelSetRayIntersector) {
 TEST(VdbOpenvdb, RefinedHitsAgreeWithinATenthOfAVoxel) {
   for (const Affine& t : {uniform(), non_uniform(), general_affine()}) {
     Agreement a = expect_agreement("refined", t);
-    EXPECT_GE(a.within(0.1), 0.995);
+    EXPECT_GE(a.within(0.1), 0.998);
     EXPECT_LT(a.max_field, 1e-3);
   }
 }

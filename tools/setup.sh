@@ -6,7 +6,7 @@ set -euo pipefail
 PACKAGES=(
   build-essential cmake ninja-build pkg-config clang-format
   libopenvdb-dev libopenvdb-tools libboost-iostreams-dev
-  libopenimageio-dev openimageio-tools
+  libopenimageio-dev openimageio-tools libpng-dev
   libglm-dev libcpp-httplib-dev libsqlite3-dev sqlite3 libtbb-dev
   libgtest-dev libgmock-dev libbenchmark-dev nlohmann-json3-dev libcli11-dev
   gnuplot-nox time
