@@ -40,22 +40,25 @@ struct Enumerator {
   }
 };
 
-// The hit of one instance, as the Tracer would record it.
-Hit instance_hit(const TerminalInstance& inst, const Ray& world, double t) {
-  Hit h;
-  h.t = t;
-  Ray local = transform(inst.world_to_local, world);
-  h.normal = normalize(inst.world_to_local.transpose_vector(surface_normal(*inst.node, local, t)));
-  h.geom_normal = normalize(inst.world_to_local.transpose_vector(geometric_normal(*inst.node)));
-  h.material = inst.node->material;
-  h.surface = inst.surface;
-  h.depth = inst.depth;
-  return h;
+// Where the ray meets one instance, as the Tracer would meet it.
+bool instance_hit(const TerminalInstance& inst, const Ray& world, double tmin, double tmax,
+                  uint64_t exclude, TerminalHit* th) {
+  return intersect_terminal(*inst.node, transform(inst.world_to_local, world), tmin, tmax,
+                            inst.surface, exclude, th);
 }
 
-bool instance_t(const TerminalInstance& inst, const Ray& world, double tmin, double tmax,
-                double* t) {
-  return intersect_terminal(*inst.node, transform(inst.world_to_local, world), tmin, tmax, t);
+// The hit record of it, as the Tracer would record it.
+Hit hit_record(const TerminalInstance& inst, const Ray& world, const TerminalHit& th) {
+  Hit h;
+  h.t = th.t;
+  Ray local = transform(inst.world_to_local, world);
+  h.normal = normalize(inst.world_to_local.transpose_vector(surface_normal(*inst.node, local, th)));
+  h.geom_normal =
+      normalize(inst.world_to_local.transpose_vector(geometric_normal(*inst.node, local, th)));
+  h.material = inst.node->material;
+  h.surface = terminal_surface(*inst.node, inst.surface, th.part);
+  h.depth = inst.depth;
+  return h;
 }
 
 }  // namespace
@@ -74,17 +77,17 @@ ReferenceTracer::ReferenceTracer(const Scene& scene)
 Hit ReferenceTracer::nearest(const Ray& world, double tmin, double tmax, uint64_t exclude) const {
   Hit best;
   for (const TerminalInstance& inst : instances_) {
-    double t;
-    if (inst.surface != exclude && instance_t(inst, world, tmin, tmax, &t) && t < best.t)
-      best = instance_hit(inst, world, t);
+    TerminalHit th;
+    if (instance_hit(inst, world, tmin, tmax, exclude, &th) && th.t < best.t)
+      best = hit_record(inst, world, th);
   }
   return best;
 }
 
 double ReferenceTracer::hit_t(uint64_t surface, const Ray& world, double tmin, double tmax) const {
   for (const TerminalInstance& inst : instances_) {
-    double t;
-    if (inst.surface == surface && instance_t(inst, world, tmin, tmax, &t)) return t;
+    TerminalHit th;
+    if (inst.surface == surface && instance_hit(inst, world, tmin, tmax, 0, &th)) return th.t;
   }
   return kInfinity;
 }
@@ -93,8 +96,8 @@ double ReferenceTracer::transmittance(const Ray& world, double tmin, double tmax
                                       uint64_t exclude) const {
   double transmit = 1;
   for (const TerminalInstance& inst : instances_) {
-    double t;
-    if (inst.surface == exclude || !instance_t(inst, world, tmin, tmax, &t)) continue;
+    TerminalHit th;
+    if (!instance_hit(inst, world, tmin, tmax, exclude, &th)) continue;
     uint32_t m = inst.node->material;
     transmit *= m < scene_.materials.size() ? scene_.materials[m].transmit : 0.0;
   }

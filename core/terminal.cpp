@@ -3,14 +3,30 @@
 #include <cmath>
 #include <vector>
 
+#include "core/trace.h"
 #include "core/vdb_leaf.h"
 
 namespace boxwood {
 
+bool intersect_terminal(const Node& n, const Ray& r, double tmin, double tmax, uint64_t path,
+                        uint64_t exclude, TerminalHit* hit) {
+  if (is_voxel_leaf(n))
+    return intersect_voxel_leaf(n, r, tmin, tmax, path, exclude, &hit->t, &hit->part);
+  hit->part = 0;
+  return path != exclude && intersect_terminal(n, r, tmin, tmax, &hit->t);
+}
+
+uint64_t terminal_surface(const Node& n, uint64_t path, uint32_t part) {
+  return is_voxel_leaf(n) ? extend_path(path, part) : path;
+}
+
 bool intersect_terminal(const Node& n, const Ray& r, double tmin, double tmax, double* t) {
   int k = flat_axis(n.half);
   if (k < 0) {
-    if (is_voxel_cell(n)) return intersect_voxel_cell(n, r, tmin, tmax, t);
+    if (is_voxel_leaf(n)) {
+      uint32_t part;
+      return intersect_voxel_leaf(n, r, tmin, tmax, 0, 0, t, &part);
+    }
     Interval iv;
     if (!slab_test(n.half, r, -kInfinity, kInfinity, &iv)) return false;
     if (iv.t0 < tmin || iv.t0 > tmax) return false;
@@ -85,13 +101,17 @@ Vec3 shading_normal(const Node& n, Vec3 p) {
 
 }  // namespace
 
-Vec3 surface_normal(const Node& n, const Ray& r, double t) {
-  Vec3 p = r.at(t);
-  return is_refined_cell(n) ? voxel_cell_normal(n, p) : shading_normal(n, p);
+Vec3 surface_normal(const Node& n, const Ray& r, const TerminalHit& hit) {
+  Vec3 p = r.at(hit.t);
+  return is_voxel_leaf(n) ? voxel_leaf_normal(n, hit.part, p) : shading_normal(n, p);
 }
 
-double terminal_uncertainty(const Node& n, const Ray& r) {
-  return is_voxel_cell(n) ? 2 * length(n.half) / length(r.d) : 0.0;
+double terminal_uncertainty(const Node& n, const Ray& r, const TerminalHit& hit) {
+  return is_voxel_leaf(n) ? voxel_cell_diagonal(n, hit.part) / length(r.d) : 0.0;
+}
+
+Vec3 geometric_normal(const Node& n, const Ray& r, const TerminalHit& hit) {
+  return is_voxel_leaf(n) ? surface_normal(n, r, hit) : geometric_normal(n);
 }
 
 Vec3 geometric_normal(const Node& n) {

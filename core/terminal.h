@@ -12,19 +12,34 @@ namespace boxwood {
 // and its extra bounds; a ray in the plane (edge-on) sees no area and misses.
 // A point-box is hit where the ray enters it; a ray that starts inside leaves
 // it without a hit, so a ray leaving a surface cannot hit that surface again.
+//
+// Most terminals are one surface, named by their path from the root. A VDB
+// leaf's cell array holds many: `part` gets the one hit, which is surface
+// extend_path(path, part) (terminal_surface), and the surface `exclude` (the
+// one a secondary ray leaves) is never hit.
+struct TerminalHit {
+  double t = kInfinity;
+  uint32_t part = 0;
+};
+bool intersect_terminal(const Node& n, const Ray& r, double tmin, double tmax, uint64_t path,
+                        uint64_t exclude, TerminalHit* hit);
+// The same for a terminal that is known to be one surface (no exclusion).
 bool intersect_terminal(const Node& n, const Ray& r, double tmin, double tmax, double* t);
+uint64_t terminal_surface(const Node& n, uint64_t path, uint32_t part);
 
-// The shading normal at the hit at t: the data's normal, the normal plane's
-// (interpolated vertex normals, below) or, for a refined voxel cell, the
-// field's gradient there.
-Vec3 surface_normal(const Node& n, const Ray& r, double t);
+// The shading normal at the hit: the data's normal, the normal plane's
+// (interpolated vertex normals, below) or, for a voxel cell, the field's
+// gradient.
+Vec3 surface_normal(const Node& n, const Ray& r, const TerminalHit& hit);
 
 // How far the surface may be from the hit, in the units of t: 0 for exact
 // terminals, the box's diagonal for a voxel cell (secondary rays clear it).
-double terminal_uncertainty(const Node& n, const Ray& r);
+double terminal_uncertainty(const Node& n, const Ray& r, const TerminalHit& hit);
 
-// The geometric normal in the node's frame: the flat axis for a flat box, else
-// the data's normal.
+// The geometric normal in the node's frame: the flat axis for a flat box, the
+// shading normal for a voxel cell, else the data's normal.
+Vec3 geometric_normal(const Node& n, const Ray& r, const TerminalHit& hit);
+// The same for a terminal of one surface.
 Vec3 geometric_normal(const Node& n);
 
 // Interpolated vertex normals on a flat terminal: the normal varies linearly

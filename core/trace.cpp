@@ -171,15 +171,15 @@ void Tracer::visit(Search& s, const Node& node, const Ray& r, const Frame& f, in
                              " levels (a cycle?)");
   if (node.kind == NodeKind::Terminal) {
     if (is_fog_brick(node)) return visit_medium(s, node, r);
-    double t;
-    if (f.path != s.exclude && intersect_terminal(node, r, s.tmin, s.tmax, &t)) {
+    TerminalHit h;
+    if (intersect_terminal(node, r, s.tmin, s.tmax, f.path, s.exclude, &h)) {
       if (!s.nearest) return attenuate(s, node);
-      if (t >= s.best.t) return;
-      // Normals only for a hit that improves the best: a refined cell's is
-      // a trilinear gradient.
-      Vec3 normal = surface_normal(node, r, t);
-      Vec3 geom = is_refined_cell(node) ? normal : geometric_normal(node);
-      record_surface(s, t, f, depth, node, normal, geom, terminal_uncertainty(node, r));
+      if (h.t >= s.best.t) return;
+      // Normals only for a hit that improves the best: a voxel cell's is a
+      // trilinear gradient.
+      record_surface(s, h.t, f, depth, node, surface_normal(node, r, h),
+                     geometric_normal(node, r, h), terminal_uncertainty(node, r, h));
+      s.best.surface = terminal_surface(node, f.path, h.part);
     }
     return;
   }

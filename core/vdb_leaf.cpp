@@ -5,17 +5,25 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "core/trace.h"
+
 namespace boxwood {
 
 namespace {
 
 // Parameters of a leaf: accuracy, the position of sample (0,0,0) in the node's
-// frame, then the samples. Of a cell: accuracy, the position of its corner
-// (0,0,0) in its frame, then its 8 corners, index dx·4 + dy·2 + dz.
+// frame, then the samples. Of its expansion (a cell array): a header, eight
+// octant records, then one record per surface cell, grouped by octant.
 constexpr size_t kLeafHeader = 4;
 constexpr size_t kLeafParams = kLeafHeader + kPackedSamples;
-constexpr size_t kCellHeader = 4;
-constexpr size_t kCellParams = kCellHeader + 8;
+// Cell array header: accuracy, cell count, position of sample (0,0,0).
+constexpr size_t kArrayHeader = 5;
+// Octant record: first cell, cell count, the hull of its cells' boxes (lo, hi).
+constexpr size_t kOctantRecord = 8;
+constexpr size_t kCellsStart = kArrayHeader + 8 * kOctantRecord;
+// Cell record: its index x·64 + y·8 + z, its box (lo, hi), its 8 corner
+// values (index dx·4 + dy·2 + dz). Boxes are in the leaf's frame.
+constexpr size_t kCellRecord = 1 + 6 + 8;
 
 using Corners = std::array<double, 8>;
 
@@ -60,16 +68,59 @@ Vec3 unit_or_up(Vec3 g) {
   return length(g) > 0 ? normalize(g) : Vec3{0, 0, 1};
 }
 
-Corners cell_corners(const Node& n) {
-  Corners c;
-  for (int k = 0; k < 8; ++k) c[k] = n.params[kCellHeader + k];
-  return c;
-}
+// One cell of a cell array, read in place.
+struct CellView {
+  Vec3 lo, hi;      // its box, in the leaf's frame
+  Vec3 corner0;     // where its sample (0,0,0) is, in the leaf's frame
+  Corners corners;  // the field at its 8 samples
 
-// A point of a cell's frame in cell coordinates [0,1]³.
-Vec3 to_cell(const Node& n, Vec3 p) {
-  Vec3 u = p - Vec3{n.params[1], n.params[2], n.params[3]};
-  return {std::clamp(u.x, 0.0, 1.0), std::clamp(u.y, 0.0, 1.0), std::clamp(u.z, 0.0, 1.0)};
+  CellView(const Node& n, uint32_t cell) {
+    const double* p = n.params.data();
+    const double* c = p + kCellsStart + cell * kCellRecord;
+    int xyz = static_cast<int>(c[0]);
+    corner0 = Vec3{p[2], p[3], p[4]} + Vec3{static_cast<double>(xyz / 64),
+                                            static_cast<double>(xyz / 8 % 8),
+                                            static_cast<double>(xyz % 8)};
+    lo = {c[1], c[2], c[3]};
+    hi = {c[4], c[5], c[6]};
+    for (int k = 0; k < 8; ++k) corners[k] = c[7 + k];
+  }
+  // A point of the leaf's frame in cell coordinates [0,1]³.
+  Vec3 to_cell(Vec3 p) const {
+    Vec3 u = p - corner0;
+    return {std::clamp(u.x, 0.0, 1.0), std::clamp(u.y, 0.0, 1.0), std::clamp(u.z, 0.0, 1.0)};
+  }
+};
+
+// A ray about to meet many axis-aligned boxes of the leaf's frame: the
+// reciprocals of its direction once, not per box.
+struct AxisRay {
+  Vec3 o, inv;
+  explicit AxisRay(const Ray& r) : o(r.o) {
+    for (int a = 0; a < 3; ++a) inv[a] = r.d[a] == 0.0 ? 0.0 : 1.0 / r.d[a];
+  }
+};
+
+// slab_test's rules (closed box, a zero direction component on its own, the
+// ends widened by a rounding bound) for the box [lo, hi].
+bool box_test(Vec3 lo, Vec3 hi, const AxisRay& r, double tmin, double tmax, Interval* out) {
+  double t0 = tmin, t1 = tmax;
+  for (int a = 0; a < 3; ++a) {
+    if (r.inv[a] == 0.0) {
+      if (r.o[a] < lo[a] || r.o[a] > hi[a]) return false;
+      continue;
+    }
+    double tn = (lo[a] - r.o[a]) * r.inv[a], tf = (hi[a] - r.o[a]) * r.inv[a];
+    if (tn > tf) std::swap(tn, tf);
+    tn -= std::fabs(tn) * 2 * gamma(3);
+    tf += std::fabs(tf) * 2 * gamma(3);
+    if (tn > t0) t0 = tn;
+    if (tf < t1) t1 = tf;
+    if (t0 > t1) return false;
+  }
+  out->t0 = t0;
+  out->t1 = t1;
+  return true;
 }
 
 // Where, along axis `a` of the cell, the zero set of the trilinear field
@@ -110,37 +161,6 @@ void zero_range(const Corners& c, int a, double* lo, double* hi) {
   *hi = std::min(1.0, *hi + kMargin);
 }
 
-// An interior node over `kids` (inline), each placed at its centre in the
-// node's frame; the node's box is their hull, returned centred: `centre` gets
-// where its centre was.
-Node inline_group(std::vector<Node> kids, const std::vector<Vec3>& centres, const Summary& base,
-                  uint32_t material, Vec3* centre) {
-  Vec3 lo{kInfinity, kInfinity, kInfinity}, hi = -lo;
-  Vec3 normal_sum{0, 0, 0};
-  for (size_t i = 0; i < kids.size(); ++i) {
-    lo = vmin(lo, centres[i] - kids[i].half);
-    hi = vmax(hi, centres[i] + kids[i].half);
-    normal_sum += kids[i].summary.normal;
-  }
-  *centre = (lo + hi) / 2;
-  Node g;
-  g.kind = NodeKind::Interior;
-  g.half = (hi - lo) / 2;
-  g.material = material;
-  g.summary = base;
-  g.summary.normal = unit_or_up(normal_sum);
-  g.edges.reserve(kids.size());
-  for (size_t i = 0; i < kids.size(); ++i) {
-    Edge e;
-    e.to_child = Affine::translate(-(centres[i] - *centre));
-    e.child_half = kids[i].half;
-    e.child_summary = kids[i].summary;
-    g.edges.push_back(e);
-  }
-  g.inline_children = std::move(kids);
-  return g;
-}
-
 class VdbLeafExpander final : public Expander {
  public:
   Node expand(const Node& d) const override {
@@ -150,10 +170,10 @@ class VdbLeafExpander final : public Expander {
     Vec3 origin{d.params[1], d.params[2], d.params[3]};
     std::array<float, kVdbLeafValues> values;
     for (size_t k = 0; k < values.size(); ++k) values[k] = packed_sample(d.params, kLeafHeader, k);
-    // Cells grouped by octant (4³ cells each), so a ray tests 8 boxes and then
-    // the cells of the octants it pierces rather than all 512. Counted first:
-    // an expansion is made on a ray's first touch, and its vectors sized
-    // exactly are what it costs in memory (and in page faults) to keep.
+    // The expansion is one terminal holding the leaf's surface cells as
+    // records in one array, rather than a node per cell: it is made on a
+    // ray's first touch, and what it costs to make and keep is its bytes (a
+    // node and an edge per cell were five times as many, docs/BENCHMARKS.md).
     auto octant = [](int x, int y, int z) { return (x / 4) * 4 + (y / 4) * 2 + z / 4; };
     std::array<uint16_t, kVdbLeafDim * kVdbLeafDim * kVdbLeafDim> surface;
     std::array<size_t, 8> count{};
@@ -165,9 +185,27 @@ class VdbLeafExpander final : public Expander {
             surface[n_surface++] = static_cast<uint16_t>((x * kVdbLeafDim + y) * kVdbLeafDim + z);
             ++count[octant(x, y, z)];
           }
-    std::array<std::vector<Node>, 8> cells;
-    std::array<std::vector<Vec3>, 8> centres;
-    for (int k = 0; k < 8; ++k) cells[k].reserve(count[k]), centres[k].reserve(count[k]);
+    if (n_surface == 0) throw std::runtime_error("a VDB leaf holds no surface");
+    // Cells grouped by octant: a ray tests the octants' hulls, then the cells
+    // of those it pierces.
+    std::array<size_t, 8> first{};
+    for (int k = 1; k < 8; ++k) first[k] = first[k - 1] + count[k - 1];
+    Node out;
+    out.kind = NodeKind::Terminal;
+    out.expander = kExpanderVdb;  // marks the cell array (is_voxel_leaf)
+    out.half = d.half;            // the deferred box is the one the parent tested
+    out.material = d.material;
+    out.normal = d.summary.normal;
+    out.summary = d.summary;
+    out.params.assign(kCellsStart + n_surface * kCellRecord, 0.0);
+    double* p = out.params.data();
+    p[0] = accuracy;
+    p[1] = static_cast<double>(n_surface);
+    p[2] = origin.x, p[3] = origin.y, p[4] = origin.z;
+    std::array<size_t, 8> next = first;
+    std::array<Vec3, 8> lo_oct, hi_oct;
+    lo_oct.fill({kInfinity, kInfinity, kInfinity});
+    hi_oct.fill(-lo_oct[0]);
     for (size_t i = 0; i < n_surface; ++i) {
       int x = surface[i] / (kVdbLeafDim * kVdbLeafDim), y = surface[i] / kVdbLeafDim % kVdbLeafDim,
           z = surface[i] % kVdbLeafDim;
@@ -175,42 +213,23 @@ class VdbLeafExpander final : public Expander {
       // The cell's box is the hull of its piece of the zero set.
       Vec3 lo, hi;
       for (int a = 0; a < 3; ++a) zero_range(c, a, &lo[a], &hi[a]);
-      Vec3 mid = (lo + hi) / 2;
-      Node cell;
-      cell.kind = NodeKind::Terminal;
-      cell.half = (hi - lo) / 2;
-      cell.material = d.material;
-      cell.normal = unit_or_up(gradient(c, {0.5, 0.5, 0.5}));
-      cell.summary = d.summary;
-      cell.summary.normal = cell.normal;
-      cell.params.reserve(kCellParams);
-      cell.params = {accuracy, -mid.x, -mid.y, -mid.z};
-      cell.params.insert(cell.params.end(), c.begin(), c.end());
+      Vec3 at =
+          origin + Vec3{static_cast<double>(x), static_cast<double>(y), static_cast<double>(z)};
+      lo += at, hi += at;
       int oct = octant(x, y, z);
-      cells[oct].push_back(std::move(cell));
-      centres[oct].push_back(origin + Vec3{x + mid.x, y + mid.y, z + mid.z});
+      lo_oct[oct] = vmin(lo_oct[oct], lo);
+      hi_oct[oct] = vmax(hi_oct[oct], hi);
+      double* rec = p + kCellsStart + next[oct]++ * kCellRecord;
+      rec[0] = (x * 8 + y) * 8 + z;
+      for (int a = 0; a < 3; ++a) rec[1 + a] = lo[a], rec[4 + a] = hi[a];
+      for (int k = 0; k < 8; ++k) rec[7 + k] = c[k];
     }
-    std::vector<Node> octants;
-    std::vector<Vec3> octant_centres;
-    size_t n_octants = static_cast<size_t>(
-        std::count_if(count.begin(), count.end(), [](size_t c) { return c > 0; }));
-    octants.reserve(n_octants);
-    octant_centres.reserve(n_octants);
     for (int k = 0; k < 8; ++k) {
-      if (cells[k].empty()) continue;
-      Vec3 centre;
-      octants.push_back(
-          inline_group(std::move(cells[k]), centres[k], d.summary, d.material, &centre));
-      octant_centres.push_back(centre);
+      double* rec = p + kArrayHeader + k * kOctantRecord;
+      rec[0] = static_cast<double>(first[k]);
+      rec[1] = static_cast<double>(count[k]);
+      for (int a = 0; a < 3; ++a) rec[2 + a] = lo_oct[k][a], rec[5 + a] = hi_oct[k][a];
     }
-    if (octants.empty()) throw std::runtime_error("a VDB leaf holds no surface");
-    Vec3 centre;
-    Node out = inline_group(std::move(octants), octant_centres, d.summary, d.material, &centre);
-    // The leaf's frame is centred on the same cells, so `centre` is the origin;
-    // the deferred box is the one the parent tested.
-    out.half = d.half;
-    for (size_t i = 0; i < out.edges.size(); ++i)
-      out.edges[i].to_child = Affine::translate(-octant_centres[i]);
     return out;
   }
 };
@@ -262,21 +281,20 @@ float packed_sample(const std::vector<double>& p, size_t base, size_t k) {
   return std::bit_cast<float>(static_cast<uint32_t>(k % 2 ? bits >> 32 : bits));
 }
 
-bool is_voxel_cell(const Node& n) {
-  return n.kind == NodeKind::Terminal && n.params.size() == kCellParams;
+bool is_voxel_leaf(const Node& n) {
+  return n.kind == NodeKind::Terminal && n.expander == kExpanderVdb &&
+         n.params.size() >= kCellsStart &&
+         n.params.size() == kCellsStart + static_cast<size_t>(n.params[1]) * kCellRecord;
 }
 
-bool is_refined_cell(const Node& n) {
-  return is_voxel_cell(n) && n.params[0] == static_cast<double>(VdbAccuracy::Refined);
-}
+namespace {
 
-bool intersect_voxel_cell(const Node& n, const Ray& r, double tmin, double tmax, double* t) {
-  Interval iv;
-  if (!slab_test(n.half, r, -kInfinity, kInfinity, &iv)) return false;
-  Corners c = cell_corners(n);
-  auto f = [&](double s) { return field(c, to_cell(n, r.at(s))); };
+// The hit of one cell in [tmin, tmax], given the ray's chord `iv` through its box.
+bool intersect_cell(const CellView& cell, bool refined, const Ray& r, Interval iv, double tmin,
+                    double tmax, double* t) {
+  auto f = [&](double s) { return field(cell.corners, cell.to_cell(r.at(s))); };
   auto crosses = [](double fa, double fb) { return (fa < 0) != (fb < 0) || fa == 0 || fb == 0; };
-  if (!is_refined_cell(n)) {
+  if (!refined) {
     // The plain box: the middle of the ray's chord through the box, within
     // half the chord of the surface. A ray may pierce the box of a curved
     // piece of surface without crossing it, so the chord must change sign at
@@ -314,9 +332,65 @@ bool intersect_voxel_cell(const Node& n, const Ray& r, double tmin, double tmax,
   return false;
 }
 
-Vec3 voxel_cell_normal(const Node& n, Vec3 p) {
-  Vec3 g = gradient(cell_corners(n), to_cell(n, p));
+}  // namespace
+
+bool intersect_voxel_leaf(const Node& n, const Ray& r, double tmin, double tmax, uint64_t path,
+                          uint64_t exclude, double* t, uint32_t* cell) {
+  const double* p = n.params.data();
+  bool refined = p[0] == static_cast<double>(VdbAccuracy::Refined);
+  // The cells whose boxes the ray pierces (in the octants it pierces), by
+  // where it enters them; then the hits in that order, until the next cell
+  // starts beyond the best (a cell's hit is never before its entry).
+  struct Entry {
+    Interval chord;
+    uint32_t cell;
+  };
+  std::array<Entry, kVdbLeafDim * kVdbLeafDim * kVdbLeafDim> pierced;
+  size_t count = 0;
+  AxisRay ar(r);
+  for (int k = 0; k < 8; ++k) {
+    const double* oct = p + kArrayHeader + k * kOctantRecord;
+    auto begin = static_cast<uint32_t>(oct[0]), end = begin + static_cast<uint32_t>(oct[1]);
+    Interval iv;
+    if (begin == end ||
+        !box_test({oct[2], oct[3], oct[4]}, {oct[5], oct[6], oct[7]}, ar, tmin, tmax, &iv))
+      continue;
+    for (uint32_t i = begin; i < end; ++i) {
+      const double* c = p + kCellsStart + i * kCellRecord;
+      // The whole chord: a box hit is its middle, and one that starts
+      // before tmin is no hit.
+      if (box_test({c[1], c[2], c[3]}, {c[4], c[5], c[6]}, ar, -kInfinity, kInfinity, &iv) &&
+          iv.t1 >= tmin && iv.t0 <= tmax)
+        pierced[count++] = {iv, i};
+    }
+  }
+  std::sort(pierced.begin(), pierced.begin() + static_cast<std::ptrdiff_t>(count),
+            [](const Entry& a, const Entry& b) {
+              return a.chord.t0 < b.chord.t0 || (a.chord.t0 == b.chord.t0 && a.cell < b.cell);
+            });
+  bool found = false;
+  double best = tmax;
+  for (size_t j = 0; j < count && !(found && pierced[j].chord.t0 > best); ++j) {
+    uint32_t i = pierced[j].cell;
+    double tc;
+    if (intersect_cell(CellView(n, i), refined, r, pierced[j].chord, tmin, best, &tc) &&
+        (!found || tc < best) && (exclude == 0 || extend_path(path, i) != exclude))
+      best = tc, *cell = i, found = true;
+  }
+  if (found) *t = best;
+  return found;
+}
+
+Vec3 voxel_leaf_normal(const Node& n, uint32_t cell, Vec3 p) {
+  CellView c(n, cell);
+  bool refined = n.params[0] == static_cast<double>(VdbAccuracy::Refined);
+  Vec3 g = gradient(c.corners, refined ? c.to_cell(p) : Vec3{0.5, 0.5, 0.5});
   return length(g) > 0 ? normalize(g) : n.normal;
+}
+
+double voxel_cell_diagonal(const Node& n, uint32_t cell) {
+  CellView c(n, cell);
+  return length(c.hi - c.lo);
 }
 
 void register_vdb_expander() {

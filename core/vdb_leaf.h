@@ -48,19 +48,23 @@ float packed_sample(const std::vector<double>& p, size_t base, size_t k);
 std::optional<Part> add_vdb_leaf(GraphBuilder& builder, const VdbLeafSamples& leaf,
                                  VdbAccuracy accuracy, uint32_t material);
 
-// A terminal that is a voxel cell (its parameters are its corner values).
-bool is_voxel_cell(const Node& n);
-// A voxel cell hit at the field's zero crossing (VdbAccuracy::Refined).
-bool is_refined_cell(const Node& n);
-// The hit in a voxel cell, in the cell's frame. Box: the middle of the ray's
-// chord through the box (the box bounds the cell's piece of the zero set),
-// taken when the field changes sign along the chord (ends and middle).
-// Refined: the first zero of the trilinear field along the ray within
-// [tmin, tmax] and the box.
-bool intersect_voxel_cell(const Node& n, const Ray& r, double tmin, double tmax, double* t);
-// The field's gradient at point `p` of the cell's frame (unit length; the
-// cell's stored normal where it vanishes).
-Vec3 voxel_cell_normal(const Node& n, Vec3 p);
+// A leaf's expansion: one terminal holding its surface cells, each the
+// point-box of the zero set's piece inside one voxel cell (a cell array).
+bool is_voxel_leaf(const Node& n);
+// The nearest cell hit within [tmin, tmax], in the leaf's frame. Box: the
+// middle of the ray's chord through the cell's box (the box bounds the cell's
+// piece of the zero set), taken when the field changes sign along the chord
+// (ends and middle). Refined: the first zero of the trilinear field along the
+// ray within the box. Cell i is surface extend_path(path, i); `exclude` is
+// skipped.
+bool intersect_voxel_leaf(const Node& n, const Ray& r, double tmin, double tmax, uint64_t path,
+                          uint64_t exclude, double* t, uint32_t* cell);
+// The field's gradient (unit length; the leaf's normal where it vanishes) at
+// point `p` of the leaf's frame in cell `cell` (refined), or at the cell's
+// centre (box).
+Vec3 voxel_leaf_normal(const Node& n, uint32_t cell, Vec3 p);
+// The diagonal of a cell's box, in the leaf's frame.
+double voxel_cell_diagonal(const Node& n, uint32_t cell);
 
 void register_vdb_expander();
 

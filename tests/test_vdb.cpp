@@ -6,12 +6,15 @@
 #include <cmath>
 
 #include "core/effect_plan.h"
+#include "core/reference.h"
 #include "core/render.h"
+#include "core/trace.h"
 #include "core/vdb_fog.h"
 #include "core/vdb_leaf.h"
 #include "scenes/src/builtin.h"
 #include "scenes/src/scene_json.h"
 #include "store/working_set.h"
+#include "tests/support.h"
 
 namespace boxwood {
 namespace {
@@ -72,6 +75,46 @@ TEST(Vdb, ExpandsOnlyPiercedLeaves) {
   rs.height = 12;
   render(w, narrow, rs);
   EXPECT_LT(w.nodes->cache_counters().expansions, leaves / 20);
+}
+
+// A leaf's expansion is one terminal holding its cells (a cell array); each
+// cell is a surface of its own. The search meets the same cell, at the same
+// t, as a brute-force pass over every leaf's every cell, also when the ray
+// leaves a cell (exclude): then only that cell is skipped, not its leaf.
+TEST(Vdb, SameHitsAsBruteForceOverEveryCell) {
+  for (const char* spec : {"vdb?coarse=1", "vdb?coarse=1&refined=1"}) {
+    SCOPED_TRACE(spec);
+    Scene s = load_builtin(spec);
+    TraceCounters counters;
+    Tracer fast(s, counters);
+    ReferenceTracer ref(s);
+    test::Rng rng(11);
+    int hits = 0, same_leaf_again = 0;
+    for (int i = 0; i < 2000; ++i) {
+      Vec3 o = rng.unit_vector() * 4.0;
+      Ray r{o, normalize(rng.in_box({-1.2, -1.2, -1.2}, {1.2, 1.2, 1.2}) - o)};
+      Hit f = fast.nearest(RayType::Primary, r, 0, kInfinity, Footprint{});
+      Hit g = ref.nearest(r, 0, kInfinity);
+      ASSERT_EQ(f.found(), g.found()) << "ray " << i;
+      if (!f.found()) continue;
+      ++hits;
+      EXPECT_TRUE(test::close_rel(f.t, g.t, 1e-9)) << "ray " << i << ": " << f.t << " vs " << g.t;
+      EXPECT_EQ(f.surface, g.surface) << "ray " << i;
+      EXPECT_GT(dot(f.normal, g.normal), 1 - 1e-9);
+      // From the hit on, without its cell: both agree again, and often the
+      // next cell along the ray is close by, in the same leaf.
+      Hit f2 = fast.nearest(RayType::Primary, r, 0, kInfinity, Footprint{}, f.surface);
+      Hit g2 = ref.nearest(r, 0, kInfinity, f.surface);
+      ASSERT_EQ(f2.found(), g2.found()) << "ray " << i;
+      EXPECT_NE(f2.surface, f.surface);
+      if (!f2.found()) continue;
+      EXPECT_TRUE(test::close_rel(f2.t, g2.t, 1e-9)) << "ray " << i;
+      EXPECT_EQ(f2.surface, g2.surface) << "ray " << i;
+      if (f2.t - f.t < 0.04) ++same_leaf_again;  // within a voxel (0.04 at coarse=1)
+    }
+    EXPECT_GT(hits, 500);
+    EXPECT_GT(same_leaf_again, 0);
+  }
 }
 
 // The refined hit differs from the box hit only by less than a voxel: the
