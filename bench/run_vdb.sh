@@ -153,11 +153,11 @@ fi
   echo
   echo "The same shape (builtin:vdb: a dodecahedron joined with a sphere, a spherical bite out) at"
   echo "1×, 2× and 4× the finest voxel. A box hit (the middle of the ray's chord through the box of"
-  echo "a surface cell) costs no field evaluation; a refined hit solves for the trilinear zero in"
-  echo "the cell: 10–60× less error for a little more time (0–50 % in our runs: the machine is"
-  echo "shared, its load is above, so single timings are noisy). Coarser grids are cheaper to"
-  echo "trace (fewer leaves to expand) and their error grows with the voxel. Max errors are"
-  echo "silhouette pixels that hit a surface behind in one render and the near one in the other."
+  echo "a surface cell, taken when the field changes sign along the chord) costs three field values"
+  echo "and no root finding; a refined hit solves for the trilinear zero in the cell (8 steps, then"
+  echo "bisection). Coarser grids are cheaper to trace (fewer leaves to expand) and their error grows"
+  echo "with the voxel. Max errors are silhouette pixels that hit a surface behind in one render and"
+  echo "the near one in the other. The machine is shared (its load is above): single timings are noisy."
   echo
   echo "### Against vdb_render (same .vdb, same camera, 1024×1024, one thread)"
   echo
@@ -178,10 +178,14 @@ fi
   echo "**$(python3 -c "print(f'{$vr_render_s / $bw_render_s:.2f}')")** (Boxwood's includes expanding"
   echo "the leaves its rays pierce)."
   echo
-  echo "Boxwood is **slower** than vdb_render here, not faster: its leaves are expanded into"
-  echo "boxes on first touch (node allocation dominates; see \`cache.expand_s\` in the stats) and"
-  echo "each ray descends ~5 box levels, where vdb_render's HDDA steps straight through the"
-  echo "tree's dense tables. The masks agree nonetheless, which is what they are compared for."
+  faster() { python3 -c "print('faster' if $1 > 1 else 'slower')"; }
+  echo "Boxwood is **$(faster "$vr_s / $bw_s")** than vdb_render over the whole process and"
+  echo "**$(faster "$vr_render_s / $bw_render_s")** at ray tracing. Boxwood's process also mirrors the"
+  echo "whole grid into its hierarchy before the first ray (every leaf's samples into a deferred node;"
+  echo "most of that is page faults on this VM), and expands a leaf into its cell array on a ray's"
+  echo "first touch (\`cache.expand_s\` $(python3 -c "import json; print(f\"{json.load(open('$work/bw_stats.json'))['cache']['expand_s']:.3f}\")") s"
+  echo "of its ray tracing); vdb_render reads the leaves its rays need and steps through the tree's"
+  echo "dense tables by HDDA."
   echo
   if [ -s "$large_md" ]; then
     echo "### A large grid through a store"

@@ -3,6 +3,7 @@
 #include <png.h>
 
 #include <fstream>
+#include <memory>
 #include <stdexcept>
 
 namespace boxwood {
@@ -13,15 +14,13 @@ std::string encode_png(const Rgb8& img) {
   im.width = static_cast<png_uint_32>(img.width);
   im.height = static_cast<png_uint_32>(img.height);
   im.format = PNG_FORMAT_RGB;
-  // Two passes, as libpng documents: the size, then the bytes.
-  png_alloc_size_t size = 0;
-  if (!png_image_write_to_memory(&im, nullptr, &size, 0, img.px.data(), 0, nullptr))
+  // One pass into a buffer of the worst-case size (libpng's bound), rather
+  // than libpng's two (the size, then the bytes), which encode twice.
+  png_alloc_size_t size = PNG_IMAGE_PNG_SIZE_MAX(im);
+  std::unique_ptr<char[]> buf(new char[size]);
+  if (!png_image_write_to_memory(&im, buf.get(), &size, 0, img.px.data(), 0, nullptr))
     throw std::runtime_error(std::string("PNG encoding failed: ") + im.message);
-  std::string out(size, '\0');
-  if (!png_image_write_to_memory(&im, out.data(), &size, 0, img.px.data(), 0, nullptr))
-    throw std::runtime_error(std::string("PNG encoding failed: ") + im.message);
-  out.resize(size);
-  return out;
+  return std::string(buf.get(), size);
 }
 
 Rgb8 read_png(const std::string& path) {

@@ -21,6 +21,7 @@
 
 #include "core/trace.h"
 #include "scenes/src/scene_json.h"
+#include "server/image_io.h"
 #include "store/working_set.h"
 #include "tests/support.h"
 
@@ -200,6 +201,58 @@ TEST(VdbOpenvdb, RefinedHitsAgreeWithinATenthOfAVoxel) {
     EXPECT_GE(a.within(0.1), 0.998);
     EXPECT_LT(a.max_field, 1e-3);
   }
+}
+
+// Against vdb_render (libopenvdb-tools) on the same file and camera: the
+// pixels each covers agree on at least 98 % of the image. (The timed
+// comparison at 1024×1024 is bench/run_vdb.sh.)
+TEST(VdbOpenvdb, CoverageAgreesWithVdbRender) {
+  fs::path dir = temp_dir("vdb_render");
+  std::string vdb = (dir / "shape.vdb").string();
+  write_grids(vdb, {test_shape()});
+  std::string scene = (dir / "mask.json").string();
+  std::ofstream(scene) << R"({"materials": {"white": {"diffuse": [1, 1, 1]}},
+    "definitions": {"s": {"type": "vdb", "file": ")"
+                       << vdb << R"(", "material": "white"}},
+    "root": [{"ref": "s"}], "ambient": [1, 1, 1], "background": [0, 0, 0]})";
+  const std::string size = "160x120", eye = "2.2,-3.4,1.7", look = "0.1,0,0.1";
+  std::string bw = (dir / "bw.png").string(), vr = (dir / "vr.ppm").string();
+  ASSERT_EQ(std::system((std::string(BOXWOOD_BIN) + " render " + scene + " -o " + bw + " --size " +
+                         size + " --eye " + eye + " --look " + look + " --fov 40")
+                            .c_str()),
+            0);
+  ASSERT_EQ(
+      std::system(("vdb_render " + vdb + " " + vr + " -name surface -res " + size + " -translate " +
+                   eye + " -lookat " + look + " -up 0,0,1 -fov 40 -shader matte -cpus 1")
+                      .c_str()),
+      0)
+      << "vdb_render (libopenvdb-tools, tools/setup.sh) failed";
+  // vdb_render's P6 file: magic, width, height, maxval, then RGB bytes.
+  std::ifstream in(vr, std::ios::binary);
+  std::string magic;
+  int w = 0, h = 0, maxval = 0;
+  in >> magic >> w >> h >> maxval;
+  in.get();
+  ASSERT_EQ(magic, "P6");
+  std::vector<unsigned char> ppm(static_cast<size_t>(w) * h * 3);
+  in.read(reinterpret_cast<char*>(ppm.data()), static_cast<std::streamsize>(ppm.size()));
+  ASSERT_TRUE(in) << "short ppm";
+  Image mine = read_image(bw);
+  ASSERT_EQ(mine.width, w);
+  ASSERT_EQ(mine.height, h);
+  int agree = 0, covered = 0;
+  for (int i = 0; i < w * h; ++i) {
+    bool theirs = std::max({ppm[i * 3], ppm[i * 3 + 1], ppm[i * 3 + 2]}) > 8;
+    bool ours = std::max({mine.rgb[i * 3], mine.rgb[i * 3 + 1], mine.rgb[i * 3 + 2]}) > 0.0025f;
+    agree += theirs == ours;
+    covered += ours;
+  }
+  fs::remove_all(dir);
+  EXPECT_GT(covered, w * h / 10) << "the shape fills part of the frame";
+  EXPECT_LT(covered, w * h * 9 / 10);
+  EXPECT_GE(agree, 0.98 * w * h) << agree << " of " << w * h;
+  std::printf("coverage agrees with vdb_render on %.2f %% of %d pixels (%.1f %% covered)\n",
+              100.0 * agree / (w * h), w * h, 100.0 * covered / (w * h));
 }
 
 // Bad .vdb input through the real binary: non-zero exit, one line naming it.
