@@ -2,6 +2,7 @@
 
 #include <immintrin.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <cstring>
 
@@ -27,8 +28,8 @@ __attribute__((target("avx2"))) inline __m256d abs4(__m256d x) {
 
 }  // namespace
 
-// The same member of the four edges e[0..3], one per lane (lane k is e[k]).
-#define EDGE_LANES(member) _mm256_set_pd(e[3].member, e[2].member, e[1].member, e[0].member)
+// The same member of the four edges e[0..3], one per lane (lane k is *e[k]).
+#define EDGE_LANES(member) _mm256_set_pd(e[3]->member, e[2]->member, e[1]->member, e[0]->member)
 
 // slab_test and Affine::point/vector, four children per step, operation for
 // operation (separate multiplies and adds in the same order, no fused
@@ -44,9 +45,13 @@ __attribute__((target("avx2"))) void gather_children_avx2(std::span<const Edge> 
   const __m256d g3 = _mm256_set1_pd(gamma(3)), inf = _mm256_set1_pd(kInfinity);
   const __m256d sign = _mm256_set1_pd(-0.0);
   const uint32_t n = static_cast<uint32_t>(edges.size());
-  uint32_t i = 0;
-  for (; i + 4 <= n; i += 4) {
-    const Edge* e = edges.data() + i;
+  // A last step of 1–3 children fills its spare lanes with the last child
+  // again and drops their results: lanes are independent, so each child's
+  // bits are those of a full step.
+  for (uint32_t i = 0; i < n; i += 4) {
+    const Edge* e[4];
+    for (uint32_t k = 0; k < 4; ++k) e[k] = &edges[std::min(i + k, n - 1)];
+    const int spare = n - i >= 4 ? 0 : (0xF << (n - i)) & 0xF;
     __m256d co[3], cd[3];
     for (int a = 0; a < 3; ++a) {
       __m256d m0 = EDGE_LANES(to_child.m[a][0]);
@@ -84,7 +89,8 @@ __attribute__((target("avx2"))) void gather_children_avx2(std::span<const Edge> 
     }
     // t0 only grows and t1 only shrinks, so testing once at the end rejects
     // exactly what the scalar test's early exits reject.
-    int missed = _mm256_movemask_pd(_mm256_or_pd(reject, _mm256_cmp_pd(t0, t1, _CMP_GT_OQ)));
+    int missed =
+        spare | _mm256_movemask_pd(_mm256_or_pd(reject, _mm256_cmp_pd(t0, t1, _CMP_GT_OQ)));
     if (missed == 0xF) continue;
     alignas(32) double lane_o[3][4], lane_d[3][4], lane_t0[4];
     for (int a = 0; a < 3; ++a) {
@@ -98,9 +104,6 @@ __attribute__((target("avx2"))) void gather_children_avx2(std::span<const Edge> 
       out.push_back({c, lane_t0[k], i + k});
     }
   }
-  size_t before = out.size();
-  gather_children_scalar(edges.subspan(i), r, tmin, tmax, out);
-  for (size_t k = before; k < out.size(); ++k) out[k].edge += i;
 }
 
 #undef EDGE_LANES
@@ -120,8 +123,8 @@ bool simd_enabled() {
 
 void gather_children(std::span<const Edge> edges, const Ray& r, double tmin, double tmax,
                      std::vector<ChildHit>& out) {
-  // Under four children the scalar loop is as fast, and there is no tail.
-  if (edges.size() >= 4 && simd_enabled()) {
+  // One child: the scalar test is as fast.
+  if (edges.size() >= 2 && simd_enabled()) {
     gather_children_avx2(edges, r, tmin, tmax, out);
   } else {
     gather_children_scalar(edges, r, tmin, tmax, out);

@@ -103,7 +103,8 @@ struct AxisRay {
 
 // slab_test's rules (closed box, a zero direction component on its own, the
 // ends widened by a rounding bound) for the box [lo, hi].
-bool box_test(Vec3 lo, Vec3 hi, const AxisRay& r, double tmin, double tmax, Interval* out) {
+[[gnu::always_inline]] inline bool box_test(Vec3 lo, Vec3 hi, const AxisRay& r, double tmin,
+                                            double tmax, Interval* out) {
   double t0 = tmin, t1 = tmax;
   for (int a = 0; a < 3; ++a) {
     if (r.inv[a] == 0.0) {
