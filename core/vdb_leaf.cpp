@@ -342,8 +342,8 @@ bool intersect_voxel_leaf(const Node& n, const Ray& r, double tmin, double tmax,
   // The cells whose boxes the ray pierces (in the octants it pierces), by
   // where it enters them; then the hits in that order, until the next cell
   // starts beyond the best (a cell's hit is never before its entry).
-  struct Entry {
-    Interval chord;
+  struct Entry {  // no default member values: the array is not filled on every call
+    double t0, t1;
     uint32_t cell;
   };
   std::array<Entry, kVdbLeafDim * kVdbLeafDim * kVdbLeafDim> pierced;
@@ -362,19 +362,20 @@ bool intersect_voxel_leaf(const Node& n, const Ray& r, double tmin, double tmax,
       // before tmin is no hit.
       if (box_test({c[1], c[2], c[3]}, {c[4], c[5], c[6]}, ar, -kInfinity, kInfinity, &iv) &&
           iv.t1 >= tmin && iv.t0 <= tmax)
-        pierced[count++] = {iv, i};
+        pierced[count++] = {iv.t0, iv.t1, i};
     }
   }
   std::sort(pierced.begin(), pierced.begin() + static_cast<std::ptrdiff_t>(count),
             [](const Entry& a, const Entry& b) {
-              return a.chord.t0 < b.chord.t0 || (a.chord.t0 == b.chord.t0 && a.cell < b.cell);
+              return a.t0 < b.t0 || (a.t0 == b.t0 && a.cell < b.cell);
             });
   bool found = false;
   double best = tmax;
-  for (size_t j = 0; j < count && !(found && pierced[j].chord.t0 > best); ++j) {
+  for (size_t j = 0; j < count && !(found && pierced[j].t0 > best); ++j) {
     uint32_t i = pierced[j].cell;
     double tc;
-    if (intersect_cell(CellView(n, i), refined, r, pierced[j].chord, tmin, best, &tc) &&
+    Interval chord{pierced[j].t0, pierced[j].t1};
+    if (intersect_cell(CellView(n, i), refined, r, chord, tmin, best, &tc) &&
         (!found || tc < best) && (exclude == 0 || extend_path(path, i) != exclude))
       best = tc, *cell = i, found = true;
   }
