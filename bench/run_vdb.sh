@@ -71,12 +71,20 @@ bw_cmd=("$BOXWOOD" render "$work/mask.json" -o "$work/bw.png" --size 1024x1024 -
 vr_cmd=(vdb_render "$vdb" "$work/vr.png" -name surface -res 1024x1024 -translate "$eye"
   -lookat "$look" -up 0,0,1 -fov $fov -shader matte -cpus 1 -v)
 echo "bench: ${bw_cmd[*]}" >&2
-bw_s=$(seconds "${bw_cmd[@]}")
 echo "bench: ${vr_cmd[*]}" >&2
-vr_s=$(seconds "${vr_cmd[@]}")
-# vdb_render -v times two steps, "reading ..." then "ray-tracing ...": the second.
-vr_render_s=$(sed -n '/ray-tracing/,$s/.*completed in \([0-9.]*\) sec.*/\1/p' "$work/last.log" | head -1)
-bw_render_s=$(python3 -c "import json; print(f\"{json.load(open('$work/bw_stats.json'))['time_s']:.2f}\")")
+# Alternating, $REPEATS times each; the best of each figure is kept (the
+# machine is shared, and a single run of either can be slowed by a neighbour).
+min() { python3 -c "import sys; print(min(float(a) for a in sys.argv[1:] if a))" "$@"; }
+bw_s= vr_s= vr_render_s= bw_render_s=
+for _ in $(seq "$REPEATS"); do
+  bw_s="$bw_s $(seconds "${bw_cmd[@]}")"
+  bw_render_s="$bw_render_s $(python3 -c "import json; print(json.load(open('$work/bw_stats.json'))['time_s'])")"
+  vr_s="$vr_s $(seconds "${vr_cmd[@]}")"
+  # vdb_render -v times two steps, "reading ..." then "ray-tracing ...": the second.
+  vr_render_s="$vr_render_s $(sed -n '/ray-tracing/,$s/.*completed in \([0-9.]*\) sec.*/\1/p' "$work/last.log" | head -1)"
+done
+bw_s=$(min $bw_s) vr_s=$(min $vr_s) vr_render_s=$(min $vr_render_s)
+bw_render_s=$(python3 -c "print(f'{$(min $bw_render_s):.3f}')")
 oiiotool "$work/bw.png" -ch R,G,B -o "$work/bw.ppm"
 oiiotool "$work/vr.png" -ch R,G,B -o "$work/vr.ppm"
 agree=$(python3 - "$work/bw.ppm" "$work/vr.ppm" <<'EOF'
@@ -159,7 +167,7 @@ fi
   echo "with the voxel. Max errors are silhouette pixels that hit a surface behind in one render and"
   echo "the near one in the other. The machine is shared (its load is above): single timings are noisy."
   echo
-  echo "### Against vdb_render (same .vdb, same camera, 1024×1024, one thread)"
+  echo "### Against vdb_render (same .vdb, same camera, 1024×1024, one thread, best of $REPEATS alternating)"
   echo
   echo '```sh'
   echo "${bw_cmd[*]}"
@@ -178,9 +186,10 @@ fi
   echo "**$(python3 -c "print(f'{$vr_render_s / $bw_render_s:.2f}')")** (Boxwood's includes expanding"
   echo "the leaves its rays pierce)."
   echo
-  faster() { python3 -c "print('faster' if $1 > 1 else 'slower')"; }
-  echo "Boxwood is **$(faster "$vr_s / $bw_s")** than vdb_render over the whole process and"
-  echo "**$(faster "$vr_render_s / $bw_render_s")** at ray tracing. Boxwood's process also mirrors the"
+  # Within 2 %: the same (these are best-of figures on a shared machine).
+  verdict() { python3 -c "r = $1; print('faster than' if r > 1.02 else 'slower than' if r < 0.98 else 'as fast as')"; }
+  echo "Boxwood is **$(verdict "$vr_s / $bw_s")** vdb_render over the whole process and"
+  echo "**$(verdict "$vr_render_s / $bw_render_s")** it at ray tracing. Boxwood's process also mirrors the"
   echo "whole grid into its hierarchy before the first ray (every leaf's samples into a deferred node;"
   echo "most of that is page faults on this VM), and expands a leaf into its cell array on a ray's"
   echo "first touch (\`cache.expand_s\` $(python3 -c "import json; print(f\"{json.load(open('$work/bw_stats.json'))['cache']['expand_s']:.3f}\")") s"
