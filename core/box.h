@@ -15,21 +15,32 @@ struct Interval {
   double t0 = kInfinity, t1 = -kInfinity;
 };
 
-// Slab test: the part of [tmin, tmax] where the ray is inside the closed box.
-// Never produces NaN (a zero direction component is handled on its own), and the
-// far end is widened by a rounding bound so that rays through shared faces,
-// edges and corners of adjacent boxes are never lost between them.
-inline bool slab_test(Vec3 half, const Ray& r, double tmin, double tmax, Interval* out) {
+// A ray prepared for slab tests: the reciprocals of its direction, once for
+// any number of boxes (a VDB leaf's cells are tested by the dozen).
+struct SlabRay {
+  Vec3 o, inv;
+  bool parallel[3];  // a zero direction component: handled on its own
+  explicit SlabRay(const Ray& r) : o(r.o) {
+    for (int a = 0; a < 3; ++a) {
+      parallel[a] = r.d[a] == 0.0;
+      inv[a] = parallel[a] ? 0.0 : 1.0 / r.d[a];
+    }
+  }
+};
+
+// Slab test: the part of [tmin, tmax] where the ray is inside the closed box
+// [lo, hi]. Never produces NaN (a zero direction component is handled on its
+// own), and the far end is widened by a rounding bound so that rays through
+// shared faces, edges and corners of adjacent boxes are never lost between them.
+inline bool slab_test(Vec3 lo, Vec3 hi, const SlabRay& r, double tmin, double tmax, Interval* out) {
   double t0 = tmin, t1 = tmax;
   for (int a = 0; a < 3; ++a) {
-    double o = r.o[a], d = r.d[a], h = half[a];
-    if (d == 0.0) {
+    if (r.parallel[a]) {
       // Parallel to this slab: inside it for all t, or never.
-      if (o < -h || o > h) return false;
+      if (r.o[a] < lo[a] || r.o[a] > hi[a]) return false;
       continue;
     }
-    double inv = 1.0 / d;
-    double tn = (-h - o) * inv, tf = (h - o) * inv;
+    double tn = (lo[a] - r.o[a]) * r.inv[a], tf = (hi[a] - r.o[a]) * r.inv[a];
     if (tn > tf) std::swap(tn, tf);
     // Each of tn, tf carries at most three roundings; widen so that a ray that
     // touches the box exactly is never rejected by rounding.
@@ -42,6 +53,11 @@ inline bool slab_test(Vec3 half, const Ray& r, double tmin, double tmax, Interva
   out->t0 = t0;
   out->t1 = t1;
   return true;
+}
+
+// The same for the box of a node's own frame, faces at ±half.
+inline bool slab_test(Vec3 half, const Ray& r, double tmin, double tmax, Interval* out) {
+  return slab_test(-half, half, SlabRay(r), tmin, tmax, out);
 }
 
 // The flat axis of a box (the one with half-extent 0), or -1.

@@ -92,38 +92,6 @@ struct CellView {
   }
 };
 
-// A ray about to meet many axis-aligned boxes of the leaf's frame: the
-// reciprocals of its direction once, not per box.
-struct AxisRay {
-  Vec3 o, inv;
-  explicit AxisRay(const Ray& r) : o(r.o) {
-    for (int a = 0; a < 3; ++a) inv[a] = r.d[a] == 0.0 ? 0.0 : 1.0 / r.d[a];
-  }
-};
-
-// slab_test's rules (closed box, a zero direction component on its own, the
-// ends widened by a rounding bound) for the box [lo, hi].
-[[gnu::always_inline]] inline bool box_test(Vec3 lo, Vec3 hi, const AxisRay& r, double tmin,
-                                            double tmax, Interval* out) {
-  double t0 = tmin, t1 = tmax;
-  for (int a = 0; a < 3; ++a) {
-    if (r.inv[a] == 0.0) {
-      if (r.o[a] < lo[a] || r.o[a] > hi[a]) return false;
-      continue;
-    }
-    double tn = (lo[a] - r.o[a]) * r.inv[a], tf = (hi[a] - r.o[a]) * r.inv[a];
-    if (tn > tf) std::swap(tn, tf);
-    tn -= std::fabs(tn) * 2 * gamma(3);
-    tf += std::fabs(tf) * 2 * gamma(3);
-    if (tn > t0) t0 = tn;
-    if (tf < t1) t1 = tf;
-    if (t0 > t1) return false;
-  }
-  out->t0 = t0;
-  out->t1 = t1;
-  return true;
-}
-
 // Where, along axis `a` of the cell, the zero set of the trilinear field
 // lies: a slice x_a = s holds a zero iff the four edges along `a`, linear in
 // s, are not all of one sign (a bilinear slice has its extremes at its
@@ -348,19 +316,19 @@ bool intersect_voxel_leaf(const Node& n, const Ray& r, double tmin, double tmax,
   };
   std::array<Entry, kVdbLeafDim * kVdbLeafDim * kVdbLeafDim> pierced;
   size_t count = 0;
-  AxisRay ar(r);
+  SlabRay ar(r);
   for (int k = 0; k < 8; ++k) {
     const double* oct = p + kArrayHeader + k * kOctantRecord;
     auto begin = static_cast<uint32_t>(oct[0]), end = begin + static_cast<uint32_t>(oct[1]);
     Interval iv;
     if (begin == end ||
-        !box_test({oct[2], oct[3], oct[4]}, {oct[5], oct[6], oct[7]}, ar, tmin, tmax, &iv))
+        !slab_test({oct[2], oct[3], oct[4]}, {oct[5], oct[6], oct[7]}, ar, tmin, tmax, &iv))
       continue;
     for (uint32_t i = begin; i < end; ++i) {
       const double* c = p + kCellsStart + i * kCellRecord;
       // The whole chord: a box hit is its middle, and one that starts
       // before tmin is no hit.
-      if (box_test({c[1], c[2], c[3]}, {c[4], c[5], c[6]}, ar, -kInfinity, kInfinity, &iv) &&
+      if (slab_test({c[1], c[2], c[3]}, {c[4], c[5], c[6]}, ar, -kInfinity, kInfinity, &iv) &&
           iv.t1 >= tmin && iv.t0 <= tmax)
         pierced[count++] = {iv.t0, iv.t1, i};
     }
