@@ -20,10 +20,9 @@ constexpr int kVdbSamples = kVdbLeafDim + 1;  // samples per edge: a leaf's cell
 constexpr int kVdbLeafValues = kVdbSamples * kVdbSamples * kVdbSamples;
 
 // How a surface cell is hit: in its box (the paper's point-box, here the middle
-// of the ray's chord through it when the chord changes sign, normal the
-// gradient at the cell's centre), or
-// at the zero crossing of the trilinear field along the ray, normal the
-// gradient there.
+// of the ray's chord through it when the field changes sign along the chord,
+// normal the gradient at the cell's centre), or at the zero crossing of the
+// trilinear field along the ray, normal the gradient there.
 enum class VdbAccuracy { Box = 0, Refined = 1 };
 
 // The samples of one leaf: kVdbLeafValues values, x slowest, at index
@@ -42,9 +41,8 @@ constexpr size_t kPackedSamples = (kVdbLeafValues + 1) / 2;
 void pack_samples(const std::array<float, kVdbLeafValues>& v, std::vector<double>* out);
 float packed_sample(const std::vector<double>& p, size_t base, size_t k);
 
-// The deferred node of a leaf, in a frame centred on its surface cells, with
-// `def_to_node` the map from index space; nullopt when no cell of the leaf
-// holds surface. `area` gets the number of surface cells.
+// The deferred node of a leaf, in a frame centred on its surface cells and
+// placed from index space; nullopt when no cell of the leaf holds surface.
 std::optional<Part> add_vdb_leaf(GraphBuilder& builder, const VdbLeafSamples& leaf,
                                  VdbAccuracy accuracy, uint32_t material);
 
