@@ -34,6 +34,7 @@ void check_writable(const std::string& path) {
   if (dir.empty()) dir = "/";
   if (::access(dir.c_str(), W_OK) != 0)
     throw std::invalid_argument(path + ": the folder does not exist or is not writable");
+  prepare_image_output(path);
 }
 
 View pick_view(const Scene& scene, const RenderArgs& a) {

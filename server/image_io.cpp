@@ -58,6 +58,10 @@ std::string encode_image(const Image& img, const std::string& ext) {
   return oiio_codec().encode(img.width, img.height, nullptr, img.rgb.data(), e);
 }
 
+void prepare_image_output(const std::string& path) {
+  if (extension(path) != "png") oiio_codec();
+}
+
 void write_image(const Image& img, const std::string& path) {
   if (!supported_image_path(path))
     throw std::runtime_error(path + ": unsupported image type (use .png, .jpg, .exr or .tif)");

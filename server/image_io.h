@@ -13,6 +13,13 @@ bool supported_image_path(const std::string& path);
 // Encoded bytes of the image in the format named by `ext` ("png", "jpg", "exr").
 std::string encode_image(const Image& img, const std::string& ext);
 
+// Loads now what writing `path` will need (the OpenImageIO module, for every
+// format but PNG): a render fails before it starts if it cannot be written,
+// and the module's thread-local storage exists before any worker thread does
+// (LeakSanitizer's exit-time scan crashed now and then on threads older than
+// a dlopen). Throws std::runtime_error.
+void prepare_image_output(const std::string& path);
+
 // Writes atomically (a temporary file beside `path`, then a rename). Throws
 // std::runtime_error with the reason on failure.
 void write_image(const Image& img, const std::string& path);
