@@ -14,10 +14,8 @@ bool supported_image_path(const std::string& path);
 std::string encode_image(const Image& img, const std::string& ext);
 
 // Loads now what writing `path` will need (the OpenImageIO module, for every
-// format but PNG): a render fails before it starts if it cannot be written,
-// and the module's thread-local storage exists before any worker thread does
-// (LeakSanitizer's exit-time scan crashed now and then on threads older than
-// a dlopen). Throws std::runtime_error.
+// format but PNG), so that a render fails before it starts, not after, if its
+// output cannot be written. Throws std::runtime_error.
 void prepare_image_output(const std::string& path);
 
 // Writes atomically (a temporary file beside `path`, then a rename). Throws

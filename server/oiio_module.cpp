@@ -44,11 +44,19 @@ DecodedImage read(const std::string& path) {
   return img;
 }
 
-const OiioCodec kCodec{encode, read};
+// One image at a time, on the caller's thread: no OpenImageIO or OpenEXR
+// thread pool outlives the call (Boxwood's own threads do the parallel work).
+const OiioCodec* make_codec() {
+  OIIO::attribute("threads", 1);
+  OIIO::attribute("exr_threads", -1);
+  static const OiioCodec codec{encode, read};
+  return &codec;
+}
 
 }  // namespace
 }  // namespace boxwood
 
 extern "C" const boxwood::OiioCodec* boxwood_oiio_codec() {
-  return &boxwood::kCodec;
+  static const boxwood::OiioCodec* codec = boxwood::make_codec();
+  return codec;
 }
