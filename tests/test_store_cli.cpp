@@ -170,7 +170,9 @@ TEST_F(BrokenStore, DamagedMeta) {
 // destination must hold what it held before (or nothing), unless the build got
 // to finish, when it must hold the complete new store, byte for byte.
 void kill_builds(const test::TempDir& d, const std::string& dest, bool had_old) {
-  const std::string spec = "builtin:city?unique=1&size=1";
+  // Long enough (about 0.5 s) that kills spread over it land while it writes,
+  // now that the binary starts in 0.07 s.
+  const std::string spec = "builtin:city?unique=1&size=2";
   std::string old = had_old ? test::slurp(dest) : "";
   auto timed = [&](const std::vector<std::string>& args) {
     auto start = std::chrono::steady_clock::now();
