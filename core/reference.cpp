@@ -52,9 +52,10 @@ Hit hit_record(const TerminalInstance& inst, const Ray& world, const TerminalHit
   Hit h;
   h.t = th.t;
   Ray local = transform(inst.world_to_local, world);
-  h.normal = normalize(inst.world_to_local.transpose_vector(surface_normal(*inst.node, local, th)));
+  Vec3 shading = surface_normal(*inst.node, local, th);
+  h.normal = normalize(inst.world_to_local.transpose_vector(shading));
   h.geom_normal =
-      normalize(inst.world_to_local.transpose_vector(geometric_normal(*inst.node, local, th)));
+      normalize(inst.world_to_local.transpose_vector(geometric_normal(*inst.node, shading)));
   h.material = inst.node->material;
   h.surface = terminal_surface(*inst.node, inst.surface, th.part);
   h.depth = inst.depth;

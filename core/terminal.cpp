@@ -110,8 +110,8 @@ double terminal_uncertainty(const Node& n, const Ray& r, const TerminalHit& hit)
   return is_voxel_leaf(n) ? voxel_cell_diagonal(n, hit.part) / length(r.d) : 0.0;
 }
 
-Vec3 geometric_normal(const Node& n, const Ray& r, const TerminalHit& hit) {
-  return is_voxel_leaf(n) ? surface_normal(n, r, hit) : geometric_normal(n);
+Vec3 geometric_normal(const Node& n, Vec3 shading) {
+  return is_voxel_leaf(n) ? shading : geometric_normal(n);
 }
 
 Vec3 geometric_normal(const Node& n) {

@@ -36,9 +36,10 @@ Vec3 surface_normal(const Node& n, const Ray& r, const TerminalHit& hit);
 // terminals, the box's diagonal for a voxel cell (secondary rays clear it).
 double terminal_uncertainty(const Node& n, const Ray& r, const TerminalHit& hit);
 
-// The geometric normal in the node's frame: the flat axis for a flat box, the
-// shading normal for a voxel cell, else the data's normal.
-Vec3 geometric_normal(const Node& n, const Ray& r, const TerminalHit& hit);
+// The geometric normal in the node's frame, given the hit's shading normal
+// (surface_normal): that same normal for a voxel cell (the field's gradient is
+// all the geometry a cell has), the flat axis for a flat box, else the data's.
+Vec3 geometric_normal(const Node& n, Vec3 shading);
 // The same for a terminal of one surface.
 Vec3 geometric_normal(const Node& n);
 

@@ -177,8 +177,9 @@ void Tracer::visit(Search& s, const Node& node, const Ray& r, const Frame& f, in
       if (h.t >= s.best.t) return;
       // Normals only for a hit that improves the best: a voxel cell's is a
       // trilinear gradient.
-      record_surface(s, h.t, f, depth, node, surface_normal(node, r, h),
-                     geometric_normal(node, r, h), terminal_uncertainty(node, r, h));
+      Vec3 normal = surface_normal(node, r, h);
+      record_surface(s, h.t, f, depth, node, normal, geometric_normal(node, normal),
+                     terminal_uncertainty(node, r, h));
       s.best.surface = terminal_surface(node, f.path, h.part);
     }
     return;

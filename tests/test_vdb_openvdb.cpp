@@ -315,13 +315,19 @@ TEST_F(VdbCli, UnsupportedValueType) {
   expect_refused(scene(path("vel.vdb"), "vel"), "value type 'vec3s'");
 }
 
-TEST_F(VdbCli, FogGridAsLevelSet) {
+// A float grid of class `c` with one voxel set, alone in `file`.
+void write_one_voxel_grid(const std::string& file, const std::string& name, openvdb::GridClass c,
+                          float background, float voxel) {
   openvdb::initialize();
-  auto fog = FloatGrid::create(0.0f);
-  fog->setName("density");
-  fog->setGridClass(openvdb::GRID_FOG_VOLUME);
-  fog->tree().setValue({0, 0, 0}, 1.0f);
-  write_grids(path("fog.vdb"), {fog});
+  auto g = FloatGrid::create(background);
+  g->setName(name);
+  g->setGridClass(c);
+  g->tree().setValue({0, 0, 0}, voxel);
+  write_grids(file, {g});
+}
+
+TEST_F(VdbCli, FogGridAsLevelSet) {
+  write_one_voxel_grid(path("fog.vdb"), "density", openvdb::GRID_FOG_VOLUME, 0.0f, 1.0f);
   expect_refused(scene(path("fog.vdb"), "density"), "is a fog volume, not a level set");
 }
 
@@ -358,12 +364,8 @@ TEST_F(VdbCli, FrustumTransformIsRefused) {
 }
 
 TEST_F(VdbCli, LevelSetWithoutSurface) {
-  openvdb::initialize();
-  auto flat = FloatGrid::create(0.15f);  // all outside: no zero crossing
-  flat->setName("surface");
-  flat->setGridClass(openvdb::GRID_LEVEL_SET);
-  flat->tree().setValue({0, 0, 0}, 0.1f);
-  write_grids(path("flat.vdb"), {flat});
+  // All outside: no zero crossing.
+  write_one_voxel_grid(path("flat.vdb"), "surface", openvdb::GRID_LEVEL_SET, 0.15f, 0.1f);
   expect_refused(scene(path("flat.vdb"), "surface"), "has no surface (no zero crossing)");
 }
 
