@@ -43,11 +43,20 @@ function(boxwood_target name)
   target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR})
 endfunction()
 
+# Every executable in build/bin, every library in build/lib (the OpenImageIO
+# module is looked for beside the library that loads it).
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
+
+# The rooms, each a library, in dependency order (docs/ARCHITECTURE.md).
 add_subdirectory(core)
 add_subdirectory(scenes)
 add_subdirectory(store)
-add_subdirectory(server)
+add_subdirectory(frontend)
+add_subdirectory(imageio)
+add_subdirectory(service)
 add_subdirectory(bench)
+add_subdirectory(cmd)
 
 enable_testing()
 add_subdirectory(tests)

@@ -1,5 +1,12 @@
+# The reports of `boxwood bench` (tables, plots, the accuracy ladders): a
+# library, so that tests can run them.
+add_library(boxwood_bench_report report/table.cpp report/plot.cpp report/ladder.cpp
+  report/reports.cpp)
+boxwood_target(boxwood_bench_report)
+target_link_libraries(boxwood_bench_report PUBLIC boxwood_core)
+
 # Micro-benchmarks (Google Benchmark). Built with the project so they cannot
-# rot, never run by ctest: run build/bench/boxwood_micro by hand. The reports
+# rot, never run by ctest: run build/bin/boxwood_micro by hand. The reports
 # of docs/BENCHMARKS.md come from `boxwood bench` (bench/run_foundation.sh).
 find_package(benchmark CONFIG QUIET)
 if(benchmark_FOUND)

@@ -15,9 +15,9 @@
 #include "bench/race_embree.h"
 #include "core/graph_stats.h"
 #include "core/trace.h"
-#include "scenes/src/auto_hierarchy.h"
-#include "scenes/src/builtin.h"
-#include "scenes/src/mesh_build.h"
+#include "scenes/auto_hierarchy.h"
+#include "scenes/builtin.h"
+#include "scenes/mesh_build.h"
 
 namespace boxwood::race {
 namespace {

@@ -8,7 +8,7 @@
 #include "core/box.h"
 #include "core/camera.h"
 #include "core/trace.h"
-#include "scenes/src/builtin.h"
+#include "scenes/builtin.h"
 
 namespace boxwood {
 namespace {

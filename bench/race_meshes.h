@@ -7,8 +7,8 @@
 #include <vector>
 
 #include "core/scene.h"
-#include "scenes/src/icosphere.h"
-#include "scenes/src/mesh.h"
+#include "scenes/icosphere.h"
+#include "scenes/mesh.h"
 
 namespace boxwood::race {
 

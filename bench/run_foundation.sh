@@ -10,7 +10,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-BOXWOOD=${BOXWOOD:-build/server/boxwood}
+BOXWOOD=${BOXWOOD:-build/bin/boxwood}
 MICRO=${MICRO:-$(dirname "$(dirname "$BOXWOOD")")/bench/boxwood_micro}
 REPEATS=${REPEATS:-3}
 SCENE=builtin:city

@@ -13,5 +13,5 @@ echo "machine: $(lscpu | sed -n 's/^Model name: *//p'), $(nproc) cores," \
      "$(free -g | awk '/^Mem:/ {print $2}') GB; load average $(cut -d' ' -f1-3 /proc/loadavg)"
 echo "embree $(dpkg-query -W -f='${Version}' libembree-dev 2>/dev/null || echo '?')," \
      "g++ $(g++ -dumpfullversion)"
-"$build/bench/boxwood_mesh_race" --levels 8 --city 2 --size 1024x768 --threads 1,2 --repeats 3 "$@"
-"$build/bench/boxwood_mesh_race" --sweep --levels 7 --size 512x384 --repeats 3 "$@"
+"$build/bin/boxwood_mesh_race" --levels 8 --city 2 --size 1024x768 --threads 1,2 --repeats 3 "$@"
+"$build/bin/boxwood_mesh_race" --sweep --levels 7 --size 512x384 --repeats 3 "$@"

@@ -10,7 +10,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-BOXWOOD=${BOXWOOD:-build/server/boxwood}
+BOXWOOD=${BOXWOOD:-build/bin/boxwood}
 REPEATS=${REPEATS:-3}
 SIZE=${SIZE:-640x480}
 DOC=${DOC:-docs/BENCHMARKS.md}

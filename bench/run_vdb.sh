@@ -13,8 +13,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-BOXWOOD=${BOXWOOD:-build/server/boxwood}
-ACCURACY=${ACCURACY:-build/bench/boxwood_vdb_accuracy}
+BOXWOOD=${BOXWOOD:-build/bin/boxwood}
+ACCURACY=${ACCURACY:-build/bin/boxwood_vdb_accuracy}
 REPEATS=${REPEATS:-3}
 SIZE=${SIZE:-320x240}
 LARGE_VOXEL=${LARGE_VOXEL:-0.0025}

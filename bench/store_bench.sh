@@ -12,7 +12,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-BOXWOOD=${BOXWOOD:-build/server/boxwood}
+BOXWOOD=${BOXWOOD:-build/bin/boxwood}
 WORK=${WORK:-/tmp/boxwood_store_bench}
 BIG=${BIG:-5}      # the unique city of the memory bound: 4^BIG districts
 SWEEP=${SWEEP:-3}  # the unique city of the budget and zoom sweeps

@@ -14,8 +14,8 @@
 
 #include "core/camera.h"
 #include "core/trace.h"
-#include "scenes/src/scene_json.h"
-#include "scenes/src/vdb_import.h"
+#include "scenes/scene_json.h"
+#include "scenes/vdb_import.h"
 #include "store/working_set.h"
 
 namespace boxwood {

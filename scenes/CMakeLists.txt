@@ -1,8 +1,8 @@
 # builtin:teapot needs no file: the patch data is compiled in.
 file(READ ${CMAKE_CURRENT_SOURCE_DIR}/teapot.bpt TEAPOT_BPT)
-configure_file(src/teapot_data.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/teapot_data.cpp @ONLY)
+configure_file(teapot_data.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/teapot_data.cpp @ONLY)
 
-add_library(boxwood_scenes src/scene_json.cpp src/city.cpp src/builtin.cpp src/bpt.cpp
+add_library(boxwood_scenes scene_json.cpp city.cpp builtin.cpp bpt.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/teapot_data.cpp)
 boxwood_target(boxwood_scenes)
 target_link_libraries(boxwood_scenes PUBLIC boxwood_core nlohmann_json::nlohmann_json)
@@ -12,12 +12,12 @@ target_link_libraries(boxwood_scenes PUBLIC boxwood_core nlohmann_json::nlohmann
 find_package(tinyobjloader CONFIG REQUIRED)
 find_package(TinyGLTF CONFIG REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
-target_sources(boxwood_scenes PRIVATE src/mesh.cpp src/mesh_obj.cpp src/mesh_gltf.cpp
-  src/mesh_faces.cpp src/mesh_build.cpp src/mesh_definition.cpp src/principal_axes.cpp
-  src/auto_hierarchy.cpp src/auto_share.cpp src/icosphere.cpp)
+target_sources(boxwood_scenes PRIVATE mesh.cpp mesh_obj.cpp mesh_gltf.cpp
+  mesh_faces.cpp mesh_build.cpp mesh_definition.cpp principal_axes.cpp
+  auto_hierarchy.cpp auto_share.cpp icosphere.cpp)
 target_link_libraries(boxwood_scenes PRIVATE tinyobjloader::tinyobjloader_double TinyGLTF::TinyGLTF
   PkgConfig::STB)
 
-# OpenVDB grids (issue 5): only src/vdb_import.cpp includes OpenVDB's headers.
-target_sources(boxwood_scenes PRIVATE src/vdb_import.cpp)
+# OpenVDB grids (issue 5): only vdb_import.cpp includes OpenVDB's headers.
+target_sources(boxwood_scenes PRIVATE vdb_import.cpp)
 target_link_libraries(boxwood_scenes PRIVATE OpenVDB::openvdb)

@@ -4,7 +4,7 @@ include(GoogleTest)
 file(GLOB TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 add_executable(boxwood_tests ${TEST_SOURCES})
 boxwood_target(boxwood_tests)
-target_link_libraries(boxwood_tests PRIVATE boxwood_frontend boxwood_service GTest::gtest_main GTest::gmock)
+target_link_libraries(boxwood_tests PRIVATE boxwood_frontend boxwood_imageio boxwood_service boxwood_bench_report GTest::gtest_main GTest::gmock)
 # Only test_vdb_openvdb.cpp includes OpenVDB (to compare with its ray intersector).
 target_link_libraries(boxwood_tests PRIVATE OpenVDB::openvdb)
 target_compile_definitions(boxwood_tests PRIVATE

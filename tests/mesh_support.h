@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "scenes/src/icosphere.h"
-#include "scenes/src/scene_json.h"
+#include "scenes/icosphere.h"
+#include "scenes/scene_json.h"
 #include "tests/support.h"
 
 namespace boxwood::test {

@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "core/image.h"
-#include "scenes/src/builtin.h"
+#include "scenes/builtin.h"
 #include "store/build_store.h"
 
 namespace boxwood::test {

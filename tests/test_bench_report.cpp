@@ -12,11 +12,11 @@
 #include <sstream>
 #include <string>
 
-#include "scenes/src/builtin.h"
-#include "server/bench_ladder.h"
-#include "server/bench_plot.h"
-#include "server/bench_reports.h"
-#include "server/bench_table.h"
+#include "scenes/builtin.h"
+#include "bench/report/ladder.h"
+#include "bench/report/plot.h"
+#include "bench/report/reports.h"
+#include "bench/report/table.h"
 
 namespace boxwood {
 

@@ -12,7 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "server/image_io.h"
+#include "imageio/image_io.h"
 
 namespace boxwood {
 namespace {

@@ -4,7 +4,7 @@
 #include <tbb/global_control.h>
 
 #include "core/render.h"
-#include "scenes/src/builtin.h"
+#include "scenes/builtin.h"
 
 namespace boxwood {
 namespace {

@@ -6,7 +6,7 @@
 
 #include "core/effect_plan.h"
 #include "core/render.h"
-#include "scenes/src/scene_json.h"
+#include "scenes/scene_json.h"
 
 namespace boxwood {
 namespace {

@@ -7,8 +7,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "server/image_io.h"
-#include "server/png_codec.h"
+#include "imageio/image_io.h"
+#include "imageio/png_codec.h"
 
 namespace boxwood {
 namespace {

@@ -6,7 +6,7 @@
 
 #include "core/reference.h"
 #include "core/trace.h"
-#include "scenes/src/scene_json.h"
+#include "scenes/scene_json.h"
 #include "tests/support.h"
 
 namespace boxwood {

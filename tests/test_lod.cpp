@@ -4,7 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "core/render.h"
-#include "scenes/src/builtin.h"
+#include "scenes/builtin.h"
 
 namespace boxwood {
 namespace {

@@ -7,7 +7,7 @@
 
 #include "core/reference.h"
 #include "core/trace.h"
-#include "scenes/src/auto_hierarchy.h"
+#include "scenes/auto_hierarchy.h"
 #include "tests/mesh_support.h"
 
 namespace boxwood {

@@ -6,9 +6,9 @@
 #include <cstring>
 
 #include "core/trace.h"
-#include "scenes/src/mesh_build.h"
-#include "scenes/src/mesh_gltf.h"
-#include "scenes/src/mesh_obj.h"
+#include "scenes/mesh_build.h"
+#include "scenes/mesh_gltf.h"
+#include "scenes/mesh_obj.h"
 #include "tests/mesh_support.h"
 
 namespace boxwood {

@@ -11,9 +11,9 @@
 #include "core/expander.h"
 #include "core/render.h"
 #include "core/trace.h"
-#include "scenes/src/bpt.h"
-#include "scenes/src/scene_json.h"
-#include "scenes/src/teapot_data.h"
+#include "scenes/bpt.h"
+#include "scenes/scene_json.h"
+#include "scenes/teapot_data.h"
 #include "store/working_set.h"
 
 namespace boxwood {

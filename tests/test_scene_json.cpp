@@ -5,7 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "core/trace.h"
-#include "scenes/src/scene_json.h"
+#include "scenes/scene_json.h"
 
 namespace boxwood {
 namespace {

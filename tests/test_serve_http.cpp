@@ -11,7 +11,7 @@
 #include <regex>
 
 #include "serve_process.h"
-#include "server/image_io.h"
+#include "imageio/image_io.h"
 
 namespace boxwood {
 namespace {

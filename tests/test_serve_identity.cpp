@@ -7,7 +7,7 @@
 #include <sstream>
 
 #include "serve_process.h"
-#include "server/image_io.h"
+#include "imageio/image_io.h"
 
 namespace boxwood {
 namespace {

@@ -6,11 +6,11 @@
 #include <thread>
 
 #include "core/render.h"
-#include "scenes/src/builtin.h"
-#include "server/etag.h"
-#include "server/render_gate.h"
-#include "server/tile_cache.h"
-#include "server/tile_math.h"
+#include "scenes/builtin.h"
+#include "service/etag.h"
+#include "service/render_gate.h"
+#include "service/tile_cache.h"
+#include "service/tile_math.h"
 #include "support.h"
 
 namespace boxwood {

@@ -13,7 +13,7 @@
 #include <thread>
 
 #include "serve_process.h"
-#include "server/image_io.h"
+#include "imageio/image_io.h"
 
 namespace boxwood {
 namespace {

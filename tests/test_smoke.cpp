@@ -1,6 +1,6 @@
 #include <gtest/gtest.h>
 
-#include "scenes/src/builtin.h"
+#include "scenes/builtin.h"
 
 namespace boxwood {
 

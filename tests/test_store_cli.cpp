@@ -9,7 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
-#include "server/image_io.h"
+#include "imageio/image_io.h"
 #include "store/format.h"
 #include "store/node_store.h"
 #include "store/sqlite_db.h"

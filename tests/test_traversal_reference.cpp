@@ -10,7 +10,7 @@
 
 #include "core/reference.h"
 #include "core/trace.h"
-#include "scenes/src/builtin.h"
+#include "scenes/builtin.h"
 #include "tests/support.h"
 
 namespace boxwood {

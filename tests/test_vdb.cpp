@@ -11,8 +11,8 @@
 #include "core/trace.h"
 #include "core/vdb_fog.h"
 #include "core/vdb_leaf.h"
-#include "scenes/src/builtin.h"
-#include "scenes/src/scene_json.h"
+#include "scenes/builtin.h"
+#include "scenes/scene_json.h"
 #include "store/working_set.h"
 #include "tests/support.h"
 

@@ -6,8 +6,8 @@ bash tools/setup.sh
 bash tools/build.sh
 mkdir -p out
 for scene in city teapot vdb; do
-  ./build/server/boxwood info "builtin:$scene"
-  ./build/server/boxwood render "builtin:$scene" -o "out/$scene.png" --size 1024x768 \
+  ./build/bin/boxwood info "builtin:$scene"
+  ./build/bin/boxwood render "builtin:$scene" -o "out/$scene.png" --size 1024x768 \
     --stats "out/$scene.json"
   echo "wrote out/$scene.png and out/$scene.json"
 done

@@ -1,0 +1,220 @@
+// boxwood bench throughput|spp|lod|tol|coherence: the scaling, accuracy-
+// versus-time and coherence reports, each a Markdown table (stdout or
+// --markdown), a CSV and (but coherence) a plot.
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <stdexcept>
+
+#include "bench/report/reports.h"
+#include "frontend/parse_values.h"
+#include "cmd/commands.h"
+#include "frontend/source.h"
+
+namespace boxwood {
+
+namespace {
+
+struct BenchArgs {
+  std::string source, view, size = "1024x768", markdown, csv, plot;
+  int repeats = 3, threads = 0, spp = 1;
+  double lod = 0, tol = 0.5, threshold = 0.01;
+  // The knob of each report.
+  std::string threads_list = "1,2", spp_list = "1,4,16", lod_list = "0,0.5,1,2,4",
+              tol_list = "8,4,2,1,0.5,0.25";
+  int reference_spp = 64;
+  double reference_lod = 0, reference_tol = 0.05;
+};
+
+std::vector<double> parse_list(const std::string& flag, const std::string& v) {
+  std::vector<double> out;
+  size_t i = 0;
+  for (;;) {
+    size_t j = v.find(',', i);
+    out.push_back(parse_number(flag, v.substr(i, j == std::string::npos ? j : j - i)));
+    if (j == std::string::npos) return out;
+    i = j + 1;
+  }
+}
+
+int checked_int(const std::string& flag, double v, int lo, int hi) {
+  if (v != std::floor(v) || v < lo || v > hi) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%g", v);
+    throw std::invalid_argument(flag + ": " + text + " is not an integer from " +
+                                std::to_string(lo) + " to " + std::to_string(hi));
+  }
+  return static_cast<int>(v);
+}
+
+std::vector<int> parse_int_list(const std::string& flag, const std::string& v, int lo, int hi) {
+  std::vector<int> out;
+  for (double x : parse_list(flag, v)) out.push_back(checked_int(flag, x, lo, hi));
+  return out;
+}
+
+std::vector<double> parse_lod_list(const std::string& flag, const std::string& v) {
+  std::vector<double> out = parse_list(flag, v);
+  for (double x : out)
+    if (x < 0) throw std::invalid_argument(flag + ": lod must be >= 0");
+  return out;
+}
+
+std::vector<double> parse_tol_list(const std::string& flag, const std::string& v) {
+  std::vector<double> out = parse_list(flag, v);
+  for (double x : out)
+    if (!(x > 0)) throw std::invalid_argument(flag + ": tol must be > 0");
+  return out;
+}
+
+View find_view(const Scene& scene, const std::string& name) {
+  if (scene.views.empty()) throw std::invalid_argument(scene.name + ": the scene has no views");
+  if (name.empty()) return scene.views.front();
+  std::string names;
+  for (const View& v : scene.views) {
+    if (v.name == name) return v;
+    names += (names.empty() ? "" : ", ") + v.name;
+  }
+  throw std::invalid_argument("--view: no view '" + name + "' (have: " + names + ")");
+}
+
+enum class Kind { Throughput, Spp, Lod, Tol, Coherence };
+
+int run_bench(Kind kind, const BenchArgs& a) {
+  // Every argument is checked before the first (possibly long) render.
+  Size2 size = parse_size("--size", a.size);
+  checked_int("--repeats", a.repeats, 1, 1000);
+  checked_int("--threads", a.threads, 0, 1024);
+  checked_int("--spp", a.spp, 1, 65536);
+  if (a.lod < 0) throw std::invalid_argument("--lod must be >= 0");
+  if (!(a.tol > 0)) throw std::invalid_argument("--tol must be > 0");
+  if (!(a.threshold >= 0)) throw std::invalid_argument("--diff-threshold must be >= 0");
+  std::vector<int> threads, spp;
+  std::vector<double> lod, tol;
+  if (kind == Kind::Throughput) threads = parse_int_list("--threads-list", a.threads_list, 1, 1024);
+  if (kind == Kind::Spp) {
+    spp = parse_int_list("--spp-list", a.spp_list, 1, 65536);
+    checked_int("--reference-spp", a.reference_spp, 1, 65536);
+  }
+  if (kind == Kind::Lod) {
+    lod = parse_lod_list("--lod-list", a.lod_list);
+    if (a.reference_lod < 0) throw std::invalid_argument("--reference-lod must be >= 0");
+  }
+  if (kind == Kind::Tol) {
+    tol = parse_tol_list("--tol-list", a.tol_list);
+    if (!(a.reference_tol > 0)) throw std::invalid_argument("--reference-tol must be > 0");
+  }
+  if (!a.markdown.empty()) check_output_path("--markdown", a.markdown);
+  if (!a.csv.empty()) check_output_path("--csv", a.csv);
+  if (!a.plot.empty()) {
+    if (kind == Kind::Coherence)
+      throw std::invalid_argument("--plot: the coherence report has no plot");
+    check_output_path("--plot", a.plot);
+    if (a.plot.size() < 4 || a.plot.compare(a.plot.size() - 4, 4, ".png") != 0)
+      throw std::invalid_argument("--plot: '" + a.plot + "' must end in .png");
+    require_gnuplot();
+  }
+
+  Scene scene = open_source(a.source, SourceOptions{});
+  BenchTarget t;
+  t.source = a.source;
+  t.scene = &scene;
+  t.view = find_view(scene, a.view);
+  t.base.width = size.w;
+  t.base.height = size.h;
+  t.base.spp = a.spp;
+  t.base.lod_px = a.lod;
+  t.base.tol_px = a.tol;
+  t.base.threads = a.threads;
+  t.repeats = a.repeats;
+  t.log = [](const std::string& line) { std::fprintf(stderr, "bench: %s\n", line.c_str()); };
+  t.reopen = [&a](bool keep) { return open_source(a.source, SourceOptions{0, keep}); };
+
+  Report r = kind == Kind::Throughput ? throughput_report(t, threads)
+             : kind == Kind::Spp      ? spp_report(t, spp, a.reference_spp, a.threshold)
+             : kind == Kind::Lod      ? lod_report(t, lod, a.reference_lod, a.threshold)
+             : kind == Kind::Tol      ? tol_report(t, tol, a.reference_tol, a.threshold)
+                                      : coherence_report(t);
+  std::string md = report_markdown(r);
+  if (a.markdown.empty())
+    std::fputs(md.c_str(), stdout);
+  else
+    write_text_file(a.markdown, md);
+  if (!a.csv.empty()) write_text_file(a.csv, csv(r.table));
+  if (!a.plot.empty()) write_plot(r.table, r.plot, a.plot);
+  return 0;
+}
+
+CLI::App* add_report(CLI::App* bench, const std::string& name, const std::string& what,
+                     BenchArgs& a) {
+  CLI::App* c = bench->add_subcommand(name, what);
+  c->add_option("source", a.source, "Scene file, store, or builtin:NAME")->required();
+  c->add_option("--view", a.view, "Named view of the scene (default: its first)");
+  c->add_option("--size", a.size, "Image size WxH")->capture_default_str();
+  c->add_option("--repeats", a.repeats, "Each time is the best of this many renders")
+      ->capture_default_str();
+  c->add_option("--markdown", a.markdown, "Write the Markdown table here instead of stdout");
+  c->add_option("--csv", a.csv, "Write the table as CSV here");
+  c->add_option("--plot", a.plot, "Draw the plot into this PNG (needs gnuplot)");
+  return c;
+}
+
+}  // namespace
+
+Command add_bench_command(CLI::App& app) {
+  auto a = std::make_shared<BenchArgs>();
+  CLI::App* bench = app.add_subcommand("bench", "Scaling and accuracy-versus-time reports");
+  bench->require_subcommand(1);
+
+  CLI::App* tp = add_report(bench, "throughput", "Mrays/s against thread count", *a);
+  tp->add_option("--threads-list", a->threads_list, "Thread counts, comma-separated")
+      ->capture_default_str();
+  tp->add_option("--spp", a->spp, "Samples per pixel")->capture_default_str();
+  tp->add_option("--lod", a->lod, "Resolution clipping, pixels")->capture_default_str();
+
+  CLI::App* spp = add_report(bench, "spp", "Error and time of samples per pixel", *a);
+  spp->add_option("--spp-list", a->spp_list, "Samples per pixel, comma-separated")
+      ->capture_default_str();
+  spp->add_option("--reference-spp", a->reference_spp, "Samples per pixel of the reference")
+      ->capture_default_str();
+  spp->add_option("--lod", a->lod, "Resolution clipping, pixels")->capture_default_str();
+
+  CLI::App* lod = add_report(bench, "lod", "Error and time of resolution clipping", *a);
+  lod->add_option("--lod-list", a->lod_list, "Resolution limits in pixels, comma-separated")
+      ->capture_default_str();
+  lod->add_option("--reference-lod", a->reference_lod, "Resolution limit of the reference")
+      ->capture_default_str();
+  lod->add_option("--spp", a->spp, "Samples per pixel")->capture_default_str();
+
+  CLI::App* tol = add_report(bench, "tol", "Error and time of the subdivision tolerance", *a);
+  tol->add_option("--tol-list", a->tol_list, "Tolerances in pixels, comma-separated")
+      ->capture_default_str();
+  tol->add_option("--reference-tol", a->reference_tol, "Tolerance of the reference")
+      ->capture_default_str();
+  tol->add_option("--spp", a->spp, "Samples per pixel")->capture_default_str();
+
+  CLI::App* coherence = add_report(
+      bench, "coherence", "Time with expansions kept against re-expanding for every ray", *a);
+  coherence->add_option("--tol", a->tol, "Subdivision tolerance, pixels")->capture_default_str();
+  coherence->add_option("--spp", a->spp, "Samples per pixel")->capture_default_str();
+  coherence->add_option("--threads", a->threads, "Worker threads (0: all cores)")
+      ->capture_default_str();
+
+  for (CLI::App* c : {spp, lod, tol}) {
+    c->add_option("--threads", a->threads, "Worker threads (0: all cores)")->capture_default_str();
+    c->add_option("--diff-threshold", a->threshold,
+                  "A pixel is off when a channel differs by more than this (linear)")
+        ->capture_default_str();
+  }
+  return [a, tp, spp, lod, tol, coherence] {
+    Kind k = tp->parsed()    ? Kind::Throughput
+             : spp->parsed() ? Kind::Spp
+             : lod->parsed() ? Kind::Lod
+             : tol->parsed() ? Kind::Tol
+                             : Kind::Coherence;
+    if (k == Kind::Coherence && coherence->count("--threads") == 0) a->threads = 1;
+    return run_bench(k, *a);
+  };
+}
+
+}  // namespace boxwood

@@ -1,0 +1,155 @@
+// boxwood serve: the tile service, the viewer and the structure editor.
+#include <pthread.h>
+#include <signal.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include "scenes/builtin.h"
+#include "cmd/commands.h"
+#include "service/http_service.h"
+
+namespace boxwood {
+
+namespace {
+
+struct ServeArgs {
+  std::vector<std::string> sources;
+  std::string host = "127.0.0.1", token_file;
+  int port = 8080;
+  double cache_mb = 0;
+  ServeOptions options;
+};
+
+// The token is the file's first line: 16 to 256 visible ASCII characters.
+std::string read_token(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::invalid_argument("--token-file: cannot read " + path);
+  std::string token;
+  std::getline(in, token);
+  while (!token.empty() && (token.back() == '\r' || token.back() == ' ')) token.pop_back();
+  if (token.size() < 16 || token.size() > 256)
+    throw std::invalid_argument("--token-file: the token must be 16 to 256 characters");
+  for (char c : token)
+    if (c <= ' ' || c > '~')
+      throw std::invalid_argument("--token-file: the token must be visible ASCII characters");
+  return token;
+}
+
+void check(const ServeArgs& a) {
+  const ServeLimits& l = a.options.limits;
+  if (a.port < 0 || a.port > 65535) throw std::invalid_argument("--port must be from 0 to 65535");
+  if (a.cache_mb < 0) throw std::invalid_argument("--cache-mb must be >= 0");
+  if (!(l.tile_cache_mb >= 0 && l.tile_cache_mb <= 1 << 20))
+    throw std::invalid_argument("--tile-cache-mb must be from 0 to 1048576");
+  if (l.max_renders < 1 || l.max_renders > 256)
+    throw std::invalid_argument("--max-renders must be from 1 to 256");
+  if (l.max_queued < 0 || l.max_queued > 4096)
+    throw std::invalid_argument("--max-queue must be from 0 to 4096");
+  if (!(l.render_deadline_s > 0 && l.render_deadline_s <= 3600))
+    throw std::invalid_argument("--deadline must be in (0, 3600] seconds");
+  if (l.http_threads < 2 || l.http_threads > 1024)
+    throw std::invalid_argument("--http-threads must be from 2 to 1024");
+  if (a.options.tile_spp < 1 || a.options.tile_spp > l.max_spp)
+    throw std::invalid_argument("--tile-spp must be from 1 to " + std::to_string(l.max_spp));
+  if (!(a.options.tile_lod_px >= 0 && a.options.tile_lod_px <= 1e6))
+    throw std::invalid_argument("--lod must be from 0 to 1e6");
+}
+
+int run_serve(ServeArgs a) {
+  check(a);
+  if (!a.token_file.empty()) a.options.token = read_token(a.token_file);
+  // SIGINT and SIGTERM stop the server from a thread of their own; every
+  // thread started from here on inherits the blocked mask.
+  sigset_t stop_signals;
+  sigemptyset(&stop_signals);
+  sigaddset(&stop_signals, SIGINT);
+  sigaddset(&stop_signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
+  ::signal(SIGPIPE, SIG_IGN);
+
+  SceneRegistry registry;
+  if (a.sources.empty())
+    for (const std::string& name : builtin_names()) a.sources.push_back("builtin:" + name);
+  for (const std::string& s : a.sources) registry.add(s, SourceOptions{a.cache_mb});
+
+  ServiceState state(registry, a.options);
+  httplib::Server server;
+  configure_server(server, state);
+  int port = a.port == 0 ? server.bind_to_any_port(a.host)
+                         : (server.bind_to_port(a.host, a.port) ? a.port : -1);
+  if (port < 0)
+    throw std::runtime_error("cannot listen on " + a.host + ":" + std::to_string(a.port));
+
+  std::atomic<bool> finished{false};
+  std::thread stopper([&] {
+    int sig = 0;
+    sigwait(&stop_signals, &sig);
+    // A signal just before listening began must still stop it.
+    for (int i = 0; i < 500 && !finished && !server.is_running(); ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    server.stop();
+  });
+  std::string names;
+  for (const auto& s : registry.all()) names += (names.empty() ? "" : ", ") + s->name;
+  std::printf("boxwood serve: listening on http://%s:%d (scenes: %s; editor %s)\n", a.host.c_str(),
+              port, names.c_str(), a.options.token.empty() ? "off" : "on");
+  std::fflush(stdout);
+  bool ok = server.listen_after_bind();
+  // Wake the stopper if the server ended on its own.
+  finished = true;
+  pthread_kill(stopper.native_handle(), SIGTERM);
+  stopper.join();
+  if (!ok) throw std::runtime_error("the server stopped on an error");
+  return 0;
+}
+
+}  // namespace
+
+Command add_serve_command(CLI::App& app) {
+  auto a = std::make_shared<ServeArgs>();
+  ServeLimits& l = a->options.limits;
+  CLI::App* c = app.add_subcommand(
+      "serve",
+      "Serve scenes over HTTP: a tile pyramid per view, renders of any view, the viewer at /, and "
+      "the structure editor (with --token-file). Binds to 127.0.0.1 unless told otherwise.");
+  c->add_option("source", a->sources,
+                "Scenes: files, stores or builtin:NAME, each optionally NAME=SOURCE (default: "
+                "every built-in scene)");
+  c->add_option("--host", a->host, "Address to bind")->capture_default_str();
+  c->add_option("--port", a->port, "Port (0: any free one, printed at start)")
+      ->capture_default_str();
+  c->add_option("--cache-mb", a->cache_mb, "Working-set budget for stores, MB (0: unlimited)");
+  c->add_option("--tile-cache-mb", l.tile_cache_mb, "Budget of the encoded-tile cache, MB")
+      ->capture_default_str();
+  c->add_option("--token-file", a->token_file,
+                "File whose first line is the editor's bearer token (without it editing is off)");
+  c->add_option("--max-renders", l.max_renders, "Renders run at once")->capture_default_str();
+  c->add_option("--max-queue", l.max_queued, "Renders waiting; beyond that 503 with Retry-After")
+      ->capture_default_str();
+  c->add_option("--deadline", l.render_deadline_s, "Seconds a request may wait and render")
+      ->capture_default_str();
+  c->add_option("--http-threads", l.http_threads, "Connection worker threads")
+      ->capture_default_str();
+  c->add_option("--tile-spp", a->options.tile_spp, "Samples per pixel of tiles")
+      ->capture_default_str();
+  c->add_option("--lod", a->options.tile_lod_px, "Resolution clipping of tiles, pixels (0: exact)")
+      ->capture_default_str();
+  c->add_option("--leaflet-dir", a->options.leaflet_dir, "Where libjs-leaflet's files are")
+      ->capture_default_str();
+  c->footer("Limits: request bodies " + std::to_string(l.max_body_bytes) + " bytes, images " +
+            std::to_string(l.max_image_side) + " px a side and " +
+            std::to_string(l.max_image_pixels) + " px, spp " + std::to_string(l.max_spp) +
+            ", zoom " + std::to_string(l.max_zoom) +
+            ". Tile z/x/y of a view is `boxwood render --size 256x256 --window N,N,256x,256y` with "
+            "N = 256*2^z.");
+  return [a] { return run_serve(*a); };
+}
+
+}  // namespace boxwood

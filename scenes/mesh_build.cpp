@@ -1,0 +1,454 @@
+#include "scenes/mesh_build.h"
+
+#include <cstring>
+#include <map>
+#include <optional>
+#include <unordered_map>
+
+#include "core/terminal.h"
+#include "scenes/mesh_faces.h"
+
+namespace boxwood {
+
+namespace {
+
+// The flat boxes of one mesh over its welded vertices (equal positions are
+// one vertex, so pieces split at normal seams stay connected).
+struct Cells {
+  std::vector<Vec3> points;
+  std::vector<uint32_t> begin{0};  // cell c has corners [begin[c], begin[c + 1])
+  std::vector<uint32_t> corners;   // welded vertex per corner
+  std::vector<uint32_t> normals;   // the file's normal per corner, or kNoIndex
+  std::vector<uint32_t> material;  // the scene's material per cell
+  const std::vector<Vec3>* file_normals = nullptr;
+  double widen = 0;  // of every polygon, against cracks between their frames
+
+  size_t size() const { return material.size(); }
+  std::span<const uint32_t> cell(size_t c) const {
+    return {corners.data() + begin[c], begin[c + 1] - begin[c]};
+  }
+};
+
+struct PointKey {
+  uint64_t b[3];
+  bool operator==(const PointKey& o) const { return std::memcmp(b, o.b, sizeof b) == 0; }
+};
+struct PointHash {
+  size_t operator()(const PointKey& k) const {
+    return k.b[0] * 0x9E3779B97F4A7C15ull ^ k.b[1] * 0xC2B2AE3D27D4EB4Full ^ k.b[2];
+  }
+};
+
+PointKey key_of(Vec3 p) {
+  PointKey k;
+  for (int i = 0; i < 3; ++i) {
+    double v = p[i] == 0 ? 0.0 : p[i];  // -0 and +0 are one point
+    std::memcpy(&k.b[i], &v, sizeof v);
+  }
+  return k;
+}
+
+Cells make_cells(const Mesh& m, std::span<const uint32_t> materials, uint32_t fallback,
+                 MeshStats* st) {
+  Cells c;
+  c.file_normals = &m.normals;
+  std::unordered_map<PointKey, uint32_t, PointHash> welded;
+  std::vector<uint32_t> weld(m.positions.size());
+  for (size_t i = 0; i < m.positions.size(); ++i) {
+    auto [it, fresh] = welded.try_emplace(key_of(m.positions[i]), c.points.size());
+    if (fresh) c.points.push_back(m.positions[i]);
+    weld[i] = it->second;
+    c.widen = std::max(c.widen, rounding_reach(max_component(abs(m.positions[i]))));
+  }
+  std::vector<Vec3> pts;
+  std::vector<std::vector<uint32_t>> parts;
+  size_t first = 0;
+  for (size_t f = 0; f < m.face_count(); ++f) {
+    uint32_t n = m.face_sizes[f];
+    pts.clear();
+    for (uint32_t k = 0; k < n; ++k) pts.push_back(c.points[weld[m.corners[first + k]]]);
+    parts.clear();
+    FaceKind kind = split_face(pts, &parts);
+    st->faces++;
+    if (kind == FaceKind::Degenerate) st->degenerate++;
+    if (kind == FaceKind::Triangulated) st->triangulated++;
+    if (kind == FaceKind::Whole && n > 3) st->polygons++;
+    uint32_t fm = m.face_materials[f];
+    uint32_t mat = fm == kNoIndex || fm >= materials.size() ? fallback : materials[fm];
+    for (const auto& part : parts) {
+      for (uint32_t k : part) {
+        c.corners.push_back(weld[m.corners[first + k]]);
+        c.normals.push_back(m.corner_normals[first + k]);
+      }
+      c.begin.push_back(static_cast<uint32_t>(c.corners.size()));
+      c.material.push_back(mat);
+    }
+    first += n;
+    if (c.corners.size() >= 0x7fffffffu)
+      throw MeshError("a mesh has too many faces (2^31 corners)");
+  }
+  return c;
+}
+
+// Connected pieces: cells sharing a vertex, transitively. Returns a piece id
+// per cell, numbered in order of first cell.
+std::vector<uint32_t> pieces_of(const Cells& c, uint32_t* count) {
+  std::vector<uint32_t> parent(c.points.size());
+  for (uint32_t i = 0; i < parent.size(); ++i) parent[i] = i;
+  auto find = [&](uint32_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  for (size_t k = 0; k < c.size(); ++k) {
+    auto cell = c.cell(k);
+    for (uint32_t v : cell.subspan(1)) {
+      uint32_t a = find(cell[0]), b = find(v);
+      if (a != b) parent[std::max(a, b)] = std::min(a, b);
+    }
+  }
+  std::unordered_map<uint32_t, uint32_t> label;
+  std::vector<uint32_t> out(c.size());
+  for (size_t k = 0; k < c.size(); ++k) {
+    auto [it, fresh] = label.try_emplace(find(c.cell(k)[0]), static_cast<uint32_t>(label.size()));
+    out[k] = it->second;
+  }
+  *count = static_cast<uint32_t>(label.size());
+  return out;
+}
+
+Piece piece_from(const Cells& c, const Mesh& m, std::span<const uint32_t> cells) {
+  Piece p;
+  std::unordered_map<uint32_t, uint32_t> local;
+  p.topology.push_back(static_cast<uint32_t>(cells.size()));
+  for (uint32_t k : cells) {
+    auto cell = c.cell(k);
+    p.topology.push_back(static_cast<uint32_t>(cell.size()));
+    p.topology.push_back(c.material[k]);
+    for (size_t j = 0; j < cell.size(); ++j) {
+      auto [it, fresh] = local.try_emplace(cell[j], static_cast<uint32_t>(p.points.size()));
+      if (fresh) p.points.push_back(c.points[cell[j]]);
+      p.topology.push_back(it->second);
+      uint32_t nn = c.normals[c.begin[k] + j];
+      p.normals.push_back(nn == kNoIndex ? Vec3{} : m.normals[nn]);
+    }
+  }
+  return p;
+}
+
+// Items of a hierarchy: cells of a mesh, made into terminals when placed, and
+// parts already built (shared pieces). An item is a cell index, or kPlaced
+// plus an index into placed_: a large mesh holds 4 bytes per cell here.
+class MeshItems final : public HierarchyItems {
+ public:
+  MeshItems(MemoryGraph& g, GraphBuilder& b, const Cells& c, const std::string& origin,
+            MeshStats* st)
+      : graph_(g), builder_(b), cells_(c), origin_(origin), st_(st) {}
+
+  void add_cell(uint32_t c) { items_.push_back(c); }
+  void add_placed(const Placed& p) {
+    items_.push_back(kPlaced | static_cast<uint32_t>(placed_.size()));
+    placed_.push_back(p);
+  }
+
+  size_t size() const override { return items_.size(); }
+  void points(size_t i, std::vector<Vec3>* out) const override {
+    uint32_t it = items_[i];
+    if (it & kPlaced) return box_corners(placed_[it & ~kPlaced], out);
+    out->clear();
+    for (uint32_t v : cells_.cell(it)) out->push_back(cells_.points[v]);
+  }
+  Placed make(size_t i) override {
+    uint32_t it = items_[i];
+    if (it & kPlaced) return placed_[it & ~kPlaced];
+    std::vector<Vec3> pts;
+    points(i, &pts);
+    Part p;
+    try {
+      p = builder_.polygon(pts, cells_.material[it], cells_.widen);
+    } catch (const std::invalid_argument& e) {
+      throw MeshError(origin_ + ": a face cannot be built: " + e.what());
+    }
+    shade_by_file_normals(it, p);
+    st_->terminals++;
+    return {p, Affine::identity()};
+  }
+
+ private:
+  // Where the file gives normals, they are interpolated across the face (its
+  // normal plane, core/terminal.h); their mean is the face's Node::normal, for
+  // summaries. Both are in the face's frame, on the side of its geometric normal.
+  void shade_by_file_normals(uint32_t cell, const Part& p) {
+    auto to_node = p.def_to_node.inverse();  // normals map by its transpose
+    if (!to_node) return;
+    std::vector<Vec3> corners, normals;
+    Vec3 mean{0, 0, 0};
+    for (uint32_t k = cells_.begin[cell]; k < cells_.begin[cell + 1]; ++k) {
+      uint32_t n = cells_.normals[k];
+      if (n == kNoIndex) return;
+      Vec3 local = normalize(to_node->transpose_vector((*cells_.file_normals)[n]));
+      if (!is_finite(local)) return;
+      corners.push_back(p.def_to_node.point(cells_.points[cells_.corners[k]]));
+      normals.push_back(local);
+      mean += local;
+    }
+    if (!(length(mean) > 0.5)) return;  // normals that cancel out: keep the face's
+    Node& node = graph_.at(p.node);
+    Vec3 g = geometric_normal(node);
+    for (Vec3& n : normals)
+      if (dot(n, g) < 0) n = -n;
+    mean = normalize(mean);
+    node.normal = dot(mean, g) < 0 ? -mean : mean;
+    set_normal_plane(node, corners, normals);
+  }
+
+  static constexpr uint32_t kPlaced = 0x80000000u;
+  MemoryGraph& graph_;
+  GraphBuilder& builder_;
+  const Cells& cells_;
+  const std::string& origin_;
+  MeshStats* st_;
+  std::vector<uint32_t> items_;
+  std::vector<Placed> placed_;
+};
+
+class FileBuilder {
+ public:
+  FileBuilder(MemoryGraph& g, GraphBuilder& b, const MeshFile& f, std::span<const uint32_t> mats,
+              uint32_t fallback, const MeshOptions& o, MeshStats* st, const std::string& origin)
+      : graph_(g),
+        builder_(b),
+        file_(f),
+        mats_(mats),
+        fallback_(fallback),
+        o_(o),
+        st_(st),
+        origin_(origin) {}
+
+  Placed build();
+
+ private:
+  struct PieceRef {
+    uint32_t mesh, piece;
+  };
+  void prepare_meshes();
+  void find_shared();
+  std::optional<Placed> mesh_part(uint32_t mesh);
+  Placed shared_part(uint32_t piece);
+  std::optional<Placed> node_part(uint32_t node, int depth);
+  Placed group_of(const std::vector<Placed>& items);
+
+  MemoryGraph& graph_;
+  GraphBuilder& builder_;
+  const MeshFile& file_;
+  std::span<const uint32_t> mats_;
+  uint32_t fallback_;
+  const MeshOptions& o_;
+  MeshStats* st_;
+  const std::string& origin_;
+
+  std::vector<Cells> cells_;                                     // per mesh drawn
+  std::vector<std::vector<uint32_t>> piece_of_cell_;             // per mesh
+  std::vector<std::vector<std::vector<uint32_t>>> piece_cells_;  // per mesh, per piece
+  std::vector<char> drawn_;
+  // Shared pieces, pooled over all meshes: which (mesh, piece) each is, its
+  // original among them and the map onto it.
+  std::vector<PieceRef> shared_;
+  std::map<std::pair<uint32_t, uint32_t>, uint32_t> shared_index_;
+  Copies copies_;
+  std::vector<std::optional<Placed>> shared_built_;
+  std::vector<uint64_t> shared_nodes_;
+  std::vector<std::optional<std::optional<Placed>>> mesh_built_;
+  // Subtrees already built, by the node ids of their items.
+  struct Subtree {
+    std::vector<Placed> items;
+    Placed built;
+    uint64_t nodes;
+  };
+  std::unordered_map<uint64_t, std::vector<Subtree>> subtrees_;
+};
+
+void FileBuilder::prepare_meshes() {
+  drawn_.assign(file_.meshes.size(), 0);
+  std::vector<uint32_t> stack(file_.roots.begin(), file_.roots.end());
+  while (!stack.empty()) {
+    const MeshNode& n = file_.nodes[stack.back()];
+    stack.pop_back();
+    if (n.mesh != kNoIndex) drawn_[n.mesh] = 1;
+    stack.insert(stack.end(), n.children.begin(), n.children.end());
+  }
+  cells_.resize(file_.meshes.size());
+  piece_of_cell_.resize(file_.meshes.size());
+  piece_cells_.resize(file_.meshes.size());
+  for (size_t m = 0; m < file_.meshes.size(); ++m) {
+    if (!drawn_[m]) continue;
+    cells_[m] = make_cells(file_.meshes[m], mats_, fallback_, st_);
+    uint32_t count = 0;
+    piece_of_cell_[m] = pieces_of(cells_[m], &count);
+    piece_cells_[m].resize(count);
+    for (uint32_t k = 0; k < cells_[m].size(); ++k)
+      piece_cells_[m][piece_of_cell_[m][k]].push_back(k);
+  }
+}
+
+void FileBuilder::find_shared() {
+  // Only pieces of 2+ cells whose size occurs more than once can repeat.
+  std::map<std::pair<size_t, size_t>, uint32_t> sizes;
+  auto size_of = [&](uint32_t m, uint32_t p) {
+    return std::make_pair(piece_cells_[m][p].size(), file_.meshes[m].normals.empty() ? 0 : 1);
+  };
+  for (uint32_t m = 0; m < piece_cells_.size(); ++m)
+    for (uint32_t p = 0; p < piece_cells_[m].size(); ++p)
+      if (piece_cells_[m][p].size() >= 2) sizes[size_of(m, p)]++;
+  std::vector<Piece> pieces;
+  for (uint32_t m = 0; m < piece_cells_.size(); ++m) {
+    for (uint32_t p = 0; p < piece_cells_[m].size(); ++p) {
+      st_->pieces++;
+      if (piece_cells_[m][p].size() < 2 || sizes[size_of(m, p)] < 2) continue;
+      shared_index_[{m, p}] = static_cast<uint32_t>(shared_.size());
+      shared_.push_back({m, p});
+      pieces.push_back(piece_from(cells_[m], file_.meshes[m], piece_cells_[m][p]));
+    }
+  }
+  copies_ = find_copies(pieces, o_.sharing);
+  // A piece that nothing copies (and copies nothing) is built with its mesh.
+  std::vector<char> used(pieces.size(), 0);
+  for (size_t i = 0; i < pieces.size(); ++i)
+    if (copies_.original[i] != i) used[i] = used[copies_.original[i]] = 1;
+  for (size_t i = 0; i < pieces.size(); ++i)
+    if (!used[i]) shared_index_.erase({shared_[i].mesh, shared_[i].piece});
+  shared_built_.resize(pieces.size());
+  shared_nodes_.resize(pieces.size(), 0);
+}
+
+Placed FileBuilder::shared_part(uint32_t s) {
+  uint32_t orig = copies_.original[s];
+  if (!shared_built_[orig]) {
+    const PieceRef& r = shared_[orig];
+    NodeId before = graph_.end_id();
+    MeshItems items(graph_, builder_, cells_[r.mesh], origin_, st_);
+    for (uint32_t k : piece_cells_[r.mesh][r.piece]) items.add_cell(k);
+    shared_built_[orig] = build_hierarchy(builder_, items, o_.hierarchy);
+    shared_nodes_[orig] = graph_.end_id() - before;
+  }
+  Placed p = *shared_built_[orig];
+  if (orig != s) {
+    p.place = compose(copies_.place[s], p.place);
+    st_->copies++;
+    st_->merged += shared_nodes_[orig];
+  }
+  return p;
+}
+
+std::optional<Placed> FileBuilder::mesh_part(uint32_t m) {
+  if (mesh_built_[m]) return *mesh_built_[m];
+  const Cells& c = cells_[m];
+  MeshItems items(graph_, builder_, c, origin_, st_);
+  std::vector<char> placed(piece_cells_[m].size(), 0);
+  for (uint32_t k = 0; k < c.size(); ++k) {
+    uint32_t p = piece_of_cell_[m][k];
+    auto it = shared_index_.find({m, p});
+    if (it == shared_index_.end()) {
+      items.add_cell(k);
+    } else if (!placed[p]) {
+      placed[p] = 1;
+      items.add_placed(shared_part(it->second));
+    }
+  }
+  std::optional<Placed> out;
+  if (items.size() > 0) {
+    out = build_hierarchy(builder_, items, o_.hierarchy);
+    builder_.checkpoint(out->part);  // a streaming build writes each mesh out whole
+  }
+  mesh_built_[m] = out;
+  return out;
+}
+
+// The corners of every item's box, for the partitioning of a group.
+class PlacedItems final : public HierarchyItems {
+ public:
+  explicit PlacedItems(const std::vector<Placed>& items) : items_(items) {}
+  size_t size() const override { return items_.size(); }
+  void points(size_t i, std::vector<Vec3>* out) const override { box_corners(items_[i], out); }
+  Placed make(size_t i) override { return items_[i]; }
+
+ private:
+  const std::vector<Placed>& items_;
+};
+
+bool same_place(const Affine& a, const Affine& b, double tol, double size) {
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c)
+      if (std::fabs(a.m[r][c] - b.m[r][c]) > tol) return false;
+    if (std::fabs(a.m[r][3] - b.m[r][3]) > tol * size) return false;
+  }
+  return true;
+}
+
+Placed FileBuilder::group_of(const std::vector<Placed>& items) {
+  uint64_t key = items.size();
+  for (const Placed& p : items) key = (key ^ p.part.node) * 0x9E3779B97F4A7C15ull;
+  std::vector<Subtree>& seen = subtrees_[key];
+  if (o_.share) {
+    // A repeat: the same parts, placed the same way relative to the first one.
+    auto first_inv = items[0].place.inverse();
+    for (const Subtree& s : seen) {
+      if (s.items.size() != items.size() || !first_inv) continue;
+      Affine g = compose(items[0].place, *s.items[0].place.inverse());
+      Vec3 lo, hi;
+      transformed_bounds(s.built.place, s.built.part.half, &lo, &hi);
+      double size = length(hi - lo) * std::cbrt(std::fabs(g.determinant())) + 1e-300;
+      bool same = true;
+      for (size_t i = 0; i < items.size() && same; ++i)
+        same = items[i].part.node == s.items[i].part.node &&
+               same_place(compose(g, s.items[i].place), items[i].place, o_.sharing.tolerance, size);
+      if (!same) continue;
+      st_->copies++;
+      st_->merged += s.nodes;
+      return {s.built.part, compose(g, s.built.place)};
+    }
+  }
+  NodeId before = graph_.end_id();
+  PlacedItems pi(items);
+  Placed built = build_hierarchy(builder_, pi, o_.hierarchy);
+  if (o_.share && seen.size() < 16) seen.push_back({items, built, graph_.end_id() - before});
+  return built;
+}
+
+std::optional<Placed> FileBuilder::node_part(uint32_t n, int depth) {
+  if (depth > 256) throw MeshError(origin_ + ": the node tree is deeper than 256 levels");
+  const MeshNode& node = file_.nodes[n];
+  std::vector<Placed> items;
+  if (node.mesh != kNoIndex)
+    if (auto p = mesh_part(node.mesh)) items.push_back(*p);
+  for (uint32_t c : node.children)
+    if (auto p = node_part(c, depth + 1)) items.push_back(*p);
+  if (items.empty()) return std::nullopt;
+  Placed inner = items.size() == 1 ? items[0] : group_of(items);
+  return Placed{inner.part, compose(node.local, inner.place)};
+}
+
+Placed FileBuilder::build() {
+  check_options(o_.hierarchy);
+  if (!(o_.sharing.tolerance >= 0 && o_.sharing.tolerance < 1))
+    throw std::invalid_argument("the sharing tolerance must be in [0, 1)");
+  prepare_meshes();
+  if (o_.share) find_shared();
+  mesh_built_.resize(file_.meshes.size());
+  std::vector<Placed> roots;
+  for (uint32_t r : file_.roots)
+    if (auto p = node_part(r, 0)) roots.push_back(*p);
+  if (roots.empty()) throw MeshError(origin_ + ": no face with an area is left to draw");
+  return roots.size() == 1 ? roots[0] : group_of(roots);
+}
+
+}  // namespace
+
+Placed build_mesh(MemoryGraph& graph, GraphBuilder& builder, const MeshFile& file,
+                  std::span<const uint32_t> materials, uint32_t fallback, const MeshOptions& o,
+                  MeshStats* stats, const std::string& origin) {
+  MeshStats local;
+  return FileBuilder(graph, builder, file, materials, fallback, o, stats ? stats : &local, origin)
+      .build();
+}
+
+}  // namespace boxwood

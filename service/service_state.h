@@ -1,0 +1,48 @@
+// Everything the routes of one `boxwood serve` share.
+#pragma once
+#include <atomic>
+#include <map>
+#include <mutex>
+#include <string>
+
+#include "service/serve_limits.h"
+#include "service/metrics.h"
+#include "service/render_gate.h"
+#include "service/scene_registry.h"
+#include "service/task_queue.h"
+#include "service/tile_cache.h"
+#include "store/store_edit.h"
+
+namespace boxwood {
+
+struct ServeOptions {
+  ServeLimits limits;
+  int tile_spp = 1;        // samples per pixel of tiles
+  double tile_lod_px = 0;  // resolution clipping of tiles (0: exact)
+  std::string leaflet_dir = "/usr/share/javascript/leaflet";
+  std::string token;  // the editor's bearer token; empty: the editor is off
+};
+
+struct ServiceState {
+  ServiceState(SceneRegistry& registry, ServeOptions opts)
+      : options(std::move(opts)),
+        scenes(registry),
+        tiles(static_cast<size_t>(options.limits.tile_cache_mb * 1024 * 1024)),
+        gate(options.limits.max_renders, options.limits.max_queued) {}
+
+  const ServeOptions options;
+  SceneRegistry& scenes;
+  Metrics metrics;
+  TileCache tiles;
+  TileCache empty_tiles{1 << 20};  // the few distinct background tiles, encoded once
+  RenderGate gate;
+  // The connection queue while the server listens (cpp-httplib owns it).
+  std::atomic<BoundedTaskQueue*> connections{nullptr};
+  const Clock::time_point started = Clock::now();
+  // The structure editor's writers, one per edited store, opened on first use.
+  std::mutex editors_mutex;
+  std::map<std::string, std::unique_ptr<StoreEditor>> editors;
+  bool editable(const ServedScene& s) const { return s.is_store && !options.token.empty(); }
+};
+
+}  // namespace boxwood
