@@ -5,8 +5,6 @@
 #include <memory>
 #include <stdexcept>
 
-#include "scenes/builtin.h"
-#include "scenes/scene_json.h"
 #include "cmd/commands.h"
 #include "frontend/source.h"
 #include "store/build_store.h"
@@ -23,21 +21,14 @@ struct BuildArgs {
 int run_build(const BuildArgs& a) {
   if (!(a.cluster_kb >= 1 && a.cluster_kb <= 65536))
     throw std::invalid_argument("--cluster-kb must be from 1 to 65536");
-  const std::string builtin = "builtin:";
-  bool is_builtin = a.source.rfind(builtin, 0) == 0;
-  if (!is_builtin && is_sqlite_file(a.source))
+  if (a.source.rfind("builtin:", 0) != 0 && is_sqlite_file(a.source))
     throw std::invalid_argument(a.source +
                                 ": is a store already (build takes a scene file or builtin:NAME)");
   StoreWriteOptions o;
   o.cluster_target_bytes = static_cast<uint64_t>(a.cluster_kb * 1024);
   auto start = std::chrono::steady_clock::now();
-  BuildResult r = build_store(
-      a.output,
-      [&](GraphSink& sink) {
-        return is_builtin ? load_builtin(a.source.substr(builtin.size()), &sink)
-                          : load_scene_file(a.source, &sink);
-      },
-      o);
+  BuildResult r =
+      build_store(a.output, [&](GraphSink& sink) { return load_scene_source(a.source, &sink); }, o);
   double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::printf("wrote %s: %llu nodes in %llu clusters, %.1f MB, %llu terminals instanced, %.2f s\n",
               a.output.c_str(), static_cast<unsigned long long>(r.layout.nodes),

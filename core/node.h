@@ -16,6 +16,21 @@ constexpr NodeId kNoNode = ~NodeId{0};
 
 enum class NodeKind : uint8_t { Interior = 0, Terminal = 1, Deferred = 2 };
 
+// What a terminal's data is, and so how a ray meets it (core/terminal.h).
+enum class TerminalKind : uint8_t {
+  // The box is the surface: a flat box is its rectangle cut by `bounds` (the
+  // paper's figure 7), exact; a box with volume is a point-box.
+  Box = 0,
+  // A flat box whose shading normal varies over it: `params` holds the
+  // normal plane (interpolated vertex normals, core/terminal.h).
+  NormalPlane = 1,
+  // A VDB leaf's surface cells, each a point-box (`params`: core/vdb_leaf.h).
+  VoxelCells = 2,
+  // A VDB leaf's density samples: a medium, not a surface (core/vdb_fog.h).
+  FogBrick = 3,
+};
+constexpr int kTerminalKinds = 4;
+
 // What a node looks like from far away, for resolution clipping: a
 // representative normal (in the node's frame), a mean albedo and the fraction of
 // the box's silhouette its surfaces cover.
@@ -45,16 +60,18 @@ struct Node {
   std::vector<Edge> edges;
   std::vector<Node> inline_children;
 
-  // Terminal: the surface's normal (the data's, not the box's), its material
-  // and, for a flat box, extra bounds that cut the rectangle to a polygon.
+  // Terminal: which kind, the surface's normal (the data's, not the box's),
+  // its material and, for a flat box, extra bounds that cut the rectangle to a
+  // polygon; `params` holds what the kind needs beyond that.
+  TerminalKind terminal = TerminalKind::Box;
   Vec3 normal{0, 0, 1};
   uint32_t material = 0;
   std::vector<HalfPlane> bounds;
 
   // Deferred: resolved by the working set through expander `expander` with
-  // these parameters (a patch, a grid node, a generator). A search may stop at
-  // a deferred node smaller than its tolerance and take it for a point-box
-  // with `summary.normal` and `material`.
+  // `params` (a patch, a grid node, a generator). A search may stop at a
+  // deferred node smaller than its tolerance and take it for a point-box with
+  // `summary.normal` and `material`.
   uint32_t expander = 0;
   std::vector<double> params;
 };

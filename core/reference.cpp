@@ -51,13 +51,12 @@ bool instance_hit(const TerminalInstance& inst, const Ray& world, double tmin, d
 Hit hit_record(const TerminalInstance& inst, const Ray& world, const TerminalHit& th) {
   Hit h;
   h.t = th.t;
-  Ray local = transform(inst.world_to_local, world);
-  Vec3 shading = surface_normal(*inst.node, local, th);
-  h.normal = normalize(inst.world_to_local.transpose_vector(shading));
-  h.geom_normal =
-      normalize(inst.world_to_local.transpose_vector(geometric_normal(*inst.node, shading)));
+  TerminalSurface at =
+      terminal_surface(*inst.node, transform(inst.world_to_local, world), th, inst.surface);
+  h.normal = normalize(inst.world_to_local.transpose_vector(at.normal));
+  h.geom_normal = normalize(inst.world_to_local.transpose_vector(at.geom_normal));
   h.material = inst.node->material;
-  h.surface = terminal_surface(*inst.node, inst.surface, th.part);
+  h.surface = at.surface;
   h.depth = inst.depth;
   return h;
 }

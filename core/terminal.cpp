@@ -4,29 +4,55 @@
 #include <vector>
 
 #include "core/trace.h"
+#include "core/vdb_fog.h"
 #include "core/vdb_leaf.h"
 
 namespace boxwood {
 
-bool intersect_terminal(const Node& n, const Ray& r, double tmin, double tmax, uint64_t path,
-                        uint64_t exclude, TerminalHit* hit) {
-  if (is_voxel_leaf(n))
-    return intersect_voxel_leaf(n, r, tmin, tmax, path, exclude, &hit->t, &hit->part);
-  hit->part = 0;
-  return path != exclude && intersect_terminal(n, r, tmin, tmax, &hit->t);
+const char* terminal_kind_name(TerminalKind k) {
+  switch (k) {
+    case TerminalKind::Box: return "box";
+    case TerminalKind::NormalPlane: return "normal plane";
+    case TerminalKind::VoxelCells: return "voxel cells";
+    case TerminalKind::FogBrick: return "fog brick";
+  }
+  return "unknown";
 }
 
-uint64_t terminal_surface(const Node& n, uint64_t path, uint32_t part) {
-  return is_voxel_leaf(n) ? extend_path(path, part) : path;
+std::string check_terminal(const Node& n) {
+  switch (n.terminal) {
+    case TerminalKind::Box:
+      if (!n.params.empty()) return "a box terminal with parameters";
+      return "";
+    case TerminalKind::NormalPlane:
+      if (flat_axis(n.half) < 0) return "a normal plane on a box that is not flat";
+      if (n.params.size() != kNormalPlaneParams)
+        return "a terminal's normal plane has " + std::to_string(n.params.size()) +
+               " numbers, not " + std::to_string(kNormalPlaneParams);
+      return "";
+    case TerminalKind::VoxelCells: return check_voxel_cells(n);
+    case TerminalKind::FogBrick: return check_fog_brick(n);
+  }
+  return "an unknown terminal kind";
+}
+
+bool intersect_terminal(const Node& n, const Ray& r, double tmin, double tmax, uint64_t path,
+                        uint64_t exclude, TerminalHit* hit) {
+  hit->part = 0;
+  switch (n.terminal) {
+    case TerminalKind::Box:
+    case TerminalKind::NormalPlane:
+      return path != exclude && intersect_terminal(n, r, tmin, tmax, &hit->t);
+    case TerminalKind::VoxelCells:
+      return intersect_voxel_leaf(n, r, tmin, tmax, path, exclude, &hit->t, &hit->part);
+    case TerminalKind::FogBrick: return false;
+  }
+  return false;
 }
 
 bool intersect_terminal(const Node& n, const Ray& r, double tmin, double tmax, double* t) {
   int k = flat_axis(n.half);
   if (k < 0) {
-    if (is_voxel_leaf(n)) {
-      uint32_t part;
-      return intersect_voxel_leaf(n, r, tmin, tmax, 0, 0, t, &part);
-    }
     Interval iv;
     if (!slab_test(n.half, r, -kInfinity, kInfinity, &iv)) return false;
     if (iv.t0 < tmin || iv.t0 > tmax) return false;
@@ -84,13 +110,13 @@ void set_normal_plane(Node& n, std::span<const Vec3> corners, std::span<const Ve
       q[3 * static_cast<size_t>(j) + static_cast<size_t>(c)] = det3(a) / det;
     }
   n.params = std::move(q);
+  n.terminal = TerminalKind::NormalPlane;
 }
 
 namespace {
 
-// The normal plane's value at local point p (unit length), or the data's normal.
-Vec3 shading_normal(const Node& n, Vec3 p) {
-  if (n.params.size() != kNormalPlaneParams) return n.normal;
+// The normal plane's value at local point p (unit length).
+Vec3 normal_plane_at(const Node& n, Vec3 p) {
   int k = flat_axis(n.half);
   double u = p[(k + 1) % 3], v = p[(k + 2) % 3];
   const double* q = n.params.data();
@@ -101,20 +127,22 @@ Vec3 shading_normal(const Node& n, Vec3 p) {
 
 }  // namespace
 
-Vec3 surface_normal(const Node& n, const Ray& r, const TerminalHit& hit) {
-  Vec3 p = r.at(hit.t);
-  return is_voxel_leaf(n) ? voxel_leaf_normal(n, hit.part, p) : shading_normal(n, p);
+TerminalSurface terminal_surface(const Node& n, const Ray& r, const TerminalHit& hit,
+                                 uint64_t path) {
+  switch (n.terminal) {
+    case TerminalKind::Box: return {n.normal, box_normal(n), 0, path};
+    case TerminalKind::NormalPlane:
+      return {normal_plane_at(n, r.at(hit.t)), box_normal(n), 0, path};
+    case TerminalKind::VoxelCells: {
+      Vec3 g = voxel_leaf_normal(n, hit.part, r.at(hit.t));
+      return {g, g, voxel_cell_diagonal(n, hit.part) / length(r.d), extend_path(path, hit.part)};
+    }
+    case TerminalKind::FogBrick: break;
+  }
+  return {n.normal, n.normal, 0, path};
 }
 
-double terminal_uncertainty(const Node& n, const Ray& r, const TerminalHit& hit) {
-  return is_voxel_leaf(n) ? voxel_cell_diagonal(n, hit.part) / length(r.d) : 0.0;
-}
-
-Vec3 geometric_normal(const Node& n, Vec3 shading) {
-  return is_voxel_leaf(n) ? shading : geometric_normal(n);
-}
-
-Vec3 geometric_normal(const Node& n) {
+Vec3 box_normal(const Node& n) {
   int k = flat_axis(n.half);
   if (k < 0) return n.normal;
   Vec3 g;

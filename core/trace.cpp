@@ -1,12 +1,11 @@
 #include "core/trace.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <stdexcept>
 
-#include "core/terminal.h"
 #include "core/vdb_fog.h"
-#include "core/vdb_leaf.h"
 
 namespace boxwood {
 
@@ -57,66 +56,119 @@ struct Tracer::Frame {
   }
 };
 
-struct Tracer::Search {
+// The nearest hit in [tmin, tmax]: tmax shrinks to the best hit so far, so
+// every box entered beyond it is pruned.
+struct Tracer::NearestSearch {
   RayType type;
-  bool nearest;  // nearest hit, or transmittance
   double tmin, tmax;
   Footprint fp;
   uint64_t exclude;
-  std::vector<VolumeStep>* volume;
+  std::vector<VolumeStep>* volume;  // null: media are not collected
   Hit best;
-  double transmit = 1;
-  bool done = false;
 };
 
-void Tracer::search(Search& s, const Ray& world) {
-  counters_.rays[static_cast<int>(s.type)]++;
+// The light passing along [tmin, tmax]: the product of what every surface and
+// medium on the way lets through, done once it is 0.
+struct Tracer::AnySearch {
+  RayType type;
+  double tmin, tmax;
+  Footprint fp;  // only its tolerance: shadows are not clipped
+  uint64_t exclude;
+  double transmit = 1;
+  bool done() const { return transmit == 0.0; }
+};
+
+bool Tracer::enter_root(RayType type, const Ray& world, double tmin, double tmax, Ray* local) {
+  counters_.rays[static_cast<int>(type)]++;
+  counters_.box_tests[static_cast<int>(type)]++;
   scratch_.clear();
-  Ray r = transform(scene_.root.to_child, world);
+  *local = transform(scene_.root.to_child, world);
   Interval iv;
-  counters_.box_tests[static_cast<int>(s.type)]++;
-  if (!slab_test(scene_.root.child_half, r, s.tmin, s.tmax, &iv)) return;
-  NodePtr root = scene_.nodes->get(scene_.root.child);
-  Frame f{&scene_.root.to_child, nullptr, kRootPath};
-  visit(s, *root, r, f, 0);
+  return slab_test(scene_.root.child_half, *local, tmin, tmax, &iv);
 }
 
 Hit Tracer::nearest(RayType type, const Ray& world, double tmin, double tmax, const Footprint& fp,
                     uint64_t exclude, std::vector<VolumeStep>* volume) {
-  Search s{type, true, tmin, tmax, fp, exclude, volume, {}};
-  search(s, world);
+  NearestSearch s{type, tmin, tmax, fp, exclude, volumes_ ? volume : nullptr, {}};
+  Ray r;
+  if (!enter_root(type, world, tmin, tmax, &r)) return s.best;
+  NodePtr root = scene_.nodes->get(scene_.root.child);
+  Frame f{&scene_.root.to_child, nullptr, kRootPath};
+  nearest_below(s, *root, r, f, 0);
   return s.best;
 }
 
 double Tracer::transmittance(RayType type, const Ray& world, double tmin, double tmax,
                              const Footprint& fp, uint64_t exclude) {
-  Search s{type, false, tmin, tmax, {fp.width0, fp.spread, 0, fp.tol_px}, exclude, nullptr, {}};
-  search(s, world);
+  AnySearch s{type, tmin, tmax, fp, exclude};
+  Ray r;
+  if (!enter_root(type, world, tmin, tmax, &r)) return s.transmit;
+  NodePtr root = scene_.nodes->get(scene_.root.child);
+  Frame f{&scene_.root.to_child, nullptr, kRootPath};
+  any_below(s, *root, r, f, 0);
   return s.transmit;
 }
 
-void Tracer::record_surface(Search& s, double t, const Frame& f, int depth, const Node& n,
-                            Vec3 normal_local, Vec3 geom_local, double uncertainty) {
+void Tracer::count_visit(RayType type, int depth) {
+  counters_.nodes_visited[static_cast<int>(type)]++;
+  counters_.max_depth = std::max(counters_.max_depth, depth);
+  if (depth > kMaxDepth)
+    throw std::runtime_error("hierarchy deeper than " + std::to_string(kMaxDepth) +
+                             " levels (a cycle?)");
+}
+
+size_t Tracer::gather(RayType type, const Node& node, const Ray& r, double tmin, double tmax,
+                      bool sorted) {
+  assert(node.inline_children.empty() || node.inline_children.size() == node.edges.size());
+  size_t begin = scratch_.size();
+  counters_.box_tests[static_cast<int>(type)] += node.edges.size();
+  gather_children(node.edges, r, tmin, tmax, scratch_);
+  if (sorted) {
+    std::sort(scratch_.begin() + static_cast<std::ptrdiff_t>(begin), scratch_.end(),
+              [](const Candidate& a, const Candidate& b) {
+                return a.t0 < b.t0 || (a.t0 == b.t0 && a.edge < b.edge);
+              });
+  }
+  return begin;
+}
+
+// The node behind pierced child c: fetched, inline, or a deferred node's
+// expansion — unless the deferred node is under tol_px pixel footprints, when
+// its box is the point-box the paper's subdivision ends at (its expansion's
+// surface is within tolerance of it).
+Tracer::Reached Tracer::reach_child(const Node& node, const Candidate& c, double size,
+                                    double footprint, double tol_px, NodePtr* hold,
+                                    const Node** child) {
+  const Edge& e = node.edges[c.edge];
+  if (node.inline_children.empty()) {
+    *hold = scene_.nodes->get(e.child);
+    *child = hold->get();
+  } else {
+    *child = &node.inline_children[c.edge];
+  }
+  if ((*child)->kind != NodeKind::Deferred) return Reached::Node;
+  if (tol_px > 0 && size < tol_px * footprint) return Reached::PointBox;
+  *hold = scene_.nodes->expand(e.child, **child);
+  *child = hold->get();
+  return Reached::Node;
+}
+
+void Tracer::record_surface(NearestSearch& s, double t, const Frame& f, int depth, const Node& n,
+                            const TerminalSurface& at) {
   if (t >= s.best.t) return;
   s.best.t = t;
   s.tmax = t;
-  s.best.normal = f.normal_to_world(normal_local);
-  s.best.geom_normal = f.normal_to_world(geom_local);
+  s.best.normal = f.normal_to_world(at.normal);
+  s.best.geom_normal = f.normal_to_world(at.geom_normal);
   s.best.material = n.material;
-  s.best.surface = f.path;
+  s.best.surface = at.surface;
   s.best.depth = depth;
   s.best.summary = false;
-  s.best.uncertainty = uncertainty;
+  s.best.uncertainty = at.uncertainty;
 }
 
-void Tracer::attenuate(Search& s, const Node& n) {
-  double kt = n.material < scene_.materials.size() ? scene_.materials[n.material].transmit : 0.0;
-  s.transmit *= kt;
-  if (s.transmit == 0.0) s.done = true;
-}
-
-void Tracer::record_summary(Search& s, double t, const Frame& f, int depth, const Summary& sum,
-                            double size) {
+void Tracer::record_summary(NearestSearch& s, double t, const Frame& f, int depth,
+                            const Summary& sum, double size) {
   counters_.clipped++;
   if (t >= s.best.t) return;
   s.best.t = t;
@@ -131,106 +183,107 @@ void Tracer::record_summary(Search& s, double t, const Frame& f, int depth, cons
   s.best.uncertainty = size;
 }
 
-bool Tracer::gather(Search& s, const Node& node, const Ray& r, size_t* begin) {
-  *begin = scratch_.size();
-  counters_.box_tests[static_cast<int>(s.type)] += node.edges.size();
-  gather_children(node.edges, r, s.tmin, s.tmax, scratch_);
-  if (s.nearest) {
-    std::sort(scratch_.begin() + static_cast<std::ptrdiff_t>(*begin), scratch_.end(),
-              [](const Candidate& a, const Candidate& b) {
-                return a.t0 < b.t0 || (a.t0 == b.t0 && a.edge < b.edge);
-              });
-  }
-  return scratch_.size() > *begin;
+void Tracer::attenuate(AnySearch& s, const Node& n) {
+  s.transmit *= n.material < scene_.materials.size() ? scene_.materials[n.material].transmit : 0.0;
 }
 
-// A medium is no surface: a shadow ray is attenuated through it, a nearest
-// search records its steps (up to the nearest surface found so far; the
-// shader drops those behind the final one).
-void Tracer::visit_medium(Search& s, const Node& node, const Ray& r) {
-  if (!volumes_ || (s.nearest && !s.volume)) return;
-  double ext =
-      node.material < scene_.materials.size() ? scene_.materials[node.material].extinction : 0.0;
-  if (ext <= 0) return;
-  if (s.nearest) {
-    march_fog(node, r, s.tmin, s.tmax, [&](double t, double dl) {
-      s.volume->push_back({t, ext * dl, node.material});
-    });
-    return;
-  }
-  double depth = 0;
-  march_fog(node, r, s.tmin, s.tmax, [&](double, double dl) { depth += ext * dl; });
-  s.transmit *= std::exp(-depth);
+double Tracer::extinction(const Node& medium) const {
+  return medium.material < scene_.materials.size() ? scene_.materials[medium.material].extinction
+                                                   : 0.0;
 }
 
-void Tracer::visit(Search& s, const Node& node, const Ray& r, const Frame& f, int depth) {
-  counters_.nodes_visited[static_cast<int>(s.type)]++;
-  counters_.max_depth = std::max(counters_.max_depth, depth);
-  if (depth > kMaxDepth)
-    throw std::runtime_error("hierarchy deeper than " + std::to_string(kMaxDepth) +
-                             " levels (a cycle?)");
+// Front to back: children in order of entry (ties by edge index, so the order
+// is deterministic), each box pruned when it starts beyond the best hit, a
+// child under lod_px footprints shaded by its summary.
+void Tracer::nearest_below(NearestSearch& s, const Node& node, const Ray& r, const Frame& f,
+                           int depth) {
+  count_visit(s.type, depth);
   if (node.kind == NodeKind::Terminal) {
-    if (is_fog_brick(node)) return visit_medium(s, node, r);
-    TerminalHit h;
-    if (intersect_terminal(node, r, s.tmin, s.tmax, f.path, s.exclude, &h)) {
-      if (!s.nearest) return attenuate(s, node);
-      if (h.t >= s.best.t) return;
-      // Normals only for a hit that improves the best: a voxel cell's is a
-      // trilinear gradient.
-      Vec3 normal = surface_normal(node, r, h);
-      record_surface(s, h.t, f, depth, node, normal, geometric_normal(node, normal),
-                     terminal_uncertainty(node, r, h));
-      s.best.surface = terminal_surface(node, f.path, h.part);
+    if (node.terminal == TerminalKind::FogBrick) {
+      // A medium is no surface: its steps in front of the best hit so far
+      // are recorded (the shader drops those behind the final one).
+      double ext = extinction(node);
+      if (!s.volume || ext <= 0) return;
+      march_fog(node, r, s.tmin, s.tmax, [&](double t, double dl) {
+        s.volume->push_back({t, ext * dl, node.material});
+      });
+      return;
     }
+    TerminalHit h;
+    // The surface is described only for a hit that improves the best: a
+    // voxel cell's normal is a trilinear gradient.
+    if (intersect_terminal(node, r, s.tmin, s.tmax, f.path, s.exclude, &h) && h.t < s.best.t)
+      record_surface(s, h.t, f, depth, node, terminal_surface(node, r, h, f.path));
     return;
   }
   if (node.kind == NodeKind::Deferred)
     throw std::runtime_error("a deferred node was reached without its expansion");
 
-  size_t begin;
-  if (!gather(s, node, r, &begin)) return;
-  for (size_t i = begin; i < scratch_.size() && !s.done; ++i) {
+  size_t begin = gather(s.type, node, r, s.tmin, s.tmax, true);
+  for (size_t i = begin; i < scratch_.size(); ++i) {
     Candidate c = scratch_[i];  // a copy: children push onto scratch_
-    if (c.t0 > s.tmax) {
-      if (s.nearest) break;  // sorted: the rest are farther still
-      continue;
-    }
+    assert(i == begin || scratch_[i - 1].t0 <= c.t0);
+    if (c.t0 > s.tmax) break;  // in order: the rest are farther still
     const Edge& e = node.edges[c.edge];
     Frame cf{&e.to_child, &f, extend_path(f.path, c.edge)};
     // The child's size along the ray, against one pixel's footprint where the
     // ray enters it (both in world units).
     double size = 2 * length(e.child_half) / length(c.ray.d);
     double footprint = s.fp.width0 + s.fp.spread * std::max(c.t0, 0.0);
-    if (s.nearest && s.fp.lod_px > 0 && c.t0 > 0 && size < s.fp.lod_px * footprint) {
+    if (s.fp.lod_px > 0 && c.t0 > 0 && size < s.fp.lod_px * footprint) {
       record_summary(s, std::max(c.t0, s.tmin), cf, depth + 1, e.child_summary, size);
       continue;
     }
-    const Node* child;
     NodePtr hold;
-    if (node.inline_children.empty()) {
-      hold = scene_.nodes->get(e.child);
-      child = hold.get();
-    } else {
-      child = &node.inline_children[c.edge];
-    }
-    if (child->kind == NodeKind::Deferred) {
-      // Small enough: the expansion's surface is within tolerance of this box,
-      // so the box is the point-box the paper's subdivision ends at.
-      if (s.fp.tol_px > 0 && size < s.fp.tol_px * footprint) {
-        if (cf.path != s.exclude && c.t0 > s.tmin) {
-          if (s.nearest) {
-            record_surface(s, c.t0, cf, depth + 1, *child, child->summary.normal,
-                           child->summary.normal, size);
-          } else {
-            attenuate(s, *child);
-          }
-        }
-        continue;
+    const Node* child;
+    if (reach_child(node, c, size, footprint, s.fp.tol_px, &hold, &child) == Reached::PointBox) {
+      if (cf.path != s.exclude && c.t0 > s.tmin) {
+        Vec3 n = child->summary.normal;
+        record_surface(s, c.t0, cf, depth + 1, *child, {n, n, size, cf.path});
       }
-      hold = scene_.nodes->expand(e.child, *child);
-      child = hold.get();
+      continue;
     }
-    visit(s, *child, c.ray, cf, depth + 1);
+    nearest_below(s, *child, c.ray, cf, depth + 1);
+  }
+  scratch_.resize(begin);
+}
+
+// Any order: every child the ray pierces within [tmin, tmax] attenuates the
+// light, until it is all gone. No resolution clipping: shadows search to the
+// terminals.
+void Tracer::any_below(AnySearch& s, const Node& node, const Ray& r, const Frame& f, int depth) {
+  count_visit(s.type, depth);
+  if (node.kind == NodeKind::Terminal) {
+    if (node.terminal == TerminalKind::FogBrick) {
+      double ext = extinction(node);
+      if (!volumes_ || ext <= 0) return;
+      double optical_depth = 0;
+      march_fog(node, r, s.tmin, s.tmax, [&](double, double dl) { optical_depth += ext * dl; });
+      s.transmit *= std::exp(-optical_depth);
+      return;
+    }
+    TerminalHit h;
+    if (intersect_terminal(node, r, s.tmin, s.tmax, f.path, s.exclude, &h)) attenuate(s, node);
+    return;
+  }
+  if (node.kind == NodeKind::Deferred)
+    throw std::runtime_error("a deferred node was reached without its expansion");
+
+  size_t begin = gather(s.type, node, r, s.tmin, s.tmax, false);
+  for (size_t i = begin; i < scratch_.size() && !s.done(); ++i) {
+    Candidate c = scratch_[i];  // a copy: children push onto scratch_
+    if (c.t0 > s.tmax) continue;
+    const Edge& e = node.edges[c.edge];
+    Frame cf{&e.to_child, &f, extend_path(f.path, c.edge)};
+    double size = 2 * length(e.child_half) / length(c.ray.d);
+    double footprint = s.fp.width0 + s.fp.spread * std::max(c.t0, 0.0);
+    NodePtr hold;
+    const Node* child;
+    if (reach_child(node, c, size, footprint, s.fp.tol_px, &hold, &child) == Reached::PointBox) {
+      if (cf.path != s.exclude && c.t0 > s.tmin) attenuate(s, *child);
+      continue;
+    }
+    any_below(s, *child, c.ray, cf, depth + 1);
   }
   scratch_.resize(begin);
 }

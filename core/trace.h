@@ -7,6 +7,7 @@
 
 #include "core/gather.h"
 #include "core/scene.h"
+#include "core/terminal.h"
 
 namespace boxwood {
 
@@ -92,20 +93,31 @@ class Tracer {
  private:
   struct Frame;
   using Candidate = ChildHit;
-  struct Search;
-  void search(Search& s, const Ray& world);
-  void visit(Search& s, const Node& node, const Ray& r, const Frame& f, int depth);
-  bool gather(Search& s, const Node& node, const Ray& r, size_t* begin);
-  // A nearest-hit search meets n at t. Normals in n's frame: the shading one
-  // (surface_normal) and the geometric.
-  void record_surface(Search& s, double t, const Frame& f, int depth, const Node& n,
-                      Vec3 normal_local, Vec3 geom_local, double uncertainty);
-  // An any-hit search passes through n: its k_t attenuates the light.
-  void attenuate(Search& s, const Node& n);
-  void record_summary(Search& s, double t, const Frame& f, int depth, const Summary& sum,
-                      double size);
+  struct NearestSearch;
+  struct AnySearch;
+  // The two searches, each its own descent: front to back for the nearest
+  // hit, in any order (stopping at the first opaque hit) for transmittance.
+  void nearest_below(NearestSearch& s, const Node& node, const Ray& r, const Frame& f, int depth);
+  void any_below(AnySearch& s, const Node& node, const Ray& r, const Frame& f, int depth);
 
-  void visit_medium(Search& s, const Node& node, const Ray& r);
+  // What both share: entering the root, counting a visit, the children a ray
+  // pierces (appended to scratch_ from the returned index) and the node behind
+  // a pierced child.
+  bool enter_root(RayType type, const Ray& world, double tmin, double tmax, Ray* local);
+  void count_visit(RayType type, int depth);
+  size_t gather(RayType type, const Node& node, const Ray& r, double tmin, double tmax,
+                bool sorted);
+  enum class Reached { Node, PointBox };
+  Reached reach_child(const Node& node, const Candidate& c, double size, double footprint,
+                      double tol_px, NodePtr* hold, const Node** child);
+
+  void record_surface(NearestSearch& s, double t, const Frame& f, int depth, const Node& n,
+                      const TerminalSurface& at);
+  void record_summary(NearestSearch& s, double t, const Frame& f, int depth, const Summary& sum,
+                      double size);
+  // An any-hit search passes through n: its k_t attenuates the light.
+  void attenuate(AnySearch& s, const Node& n);
+  double extinction(const Node& medium) const;
 
   const Scene& scene_;
   TraceCounters& counters_;

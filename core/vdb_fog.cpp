@@ -63,12 +63,16 @@ std::optional<Part> add_vdb_fog_brick(GraphBuilder& builder, const VdbLeafSample
   std::array<float, kVdbLeafValues> density;
   for (size_t k = 0; k < density.size(); ++k) density[k] = std::max(leaf.values[k], 0.0f);
   pack_samples(density, &n.params);
+  n.terminal = TerminalKind::FogBrick;
   // No surface: the area only weighs its summary, which nothing shades.
   return builder.terminal_box(std::move(n), o + centre, 0);
 }
 
-bool is_fog_brick(const Node& n) {
-  return n.kind == NodeKind::Terminal && n.params.size() == kHeader + kPackedSamples;
+std::string check_fog_brick(const Node& n) {
+  if (n.params.size() != kHeader + kPackedSamples)
+    return "a fog brick has " + std::to_string(n.params.size()) + " numbers, not " +
+           std::to_string(kHeader + kPackedSamples);
+  return "";
 }
 
 void march_fog(const Node& n, const Ray& r, double tmin, double tmax,

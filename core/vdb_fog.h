@@ -4,6 +4,7 @@
 #pragma once
 #include <functional>
 #include <optional>
+#include <string>
 
 #include "core/builder.h"
 #include "core/vdb_leaf.h"
@@ -15,7 +16,9 @@ namespace boxwood {
 std::optional<Part> add_vdb_fog_brick(GraphBuilder& builder, const VdbLeafSamples& leaf,
                                       uint32_t material);
 
-bool is_fog_brick(const Node& n);
+// Empty when n's parameters have a brick's shape (TerminalKind::FogBrick),
+// else why not.
+std::string check_fog_brick(const Node& n);
 
 // Steps along the ray through the brick within [tmin, tmax], half a voxel
 // long: `step(t, density · length)` at each step's middle, t in the ray's

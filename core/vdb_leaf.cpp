@@ -161,8 +161,8 @@ class VdbLeafExpander final : public Expander {
     for (int k = 1; k < 8; ++k) first[k] = first[k - 1] + count[k - 1];
     Node out;
     out.kind = NodeKind::Terminal;
-    out.expander = kExpanderVdb;  // marks the cell array (is_voxel_leaf)
-    out.half = d.half;            // the deferred box is the one the parent tested
+    out.terminal = TerminalKind::VoxelCells;
+    out.half = d.half;  // the deferred box is the one the parent tested
     out.material = d.material;
     out.normal = d.summary.normal;
     out.summary = d.summary;
@@ -250,10 +250,13 @@ float packed_sample(const std::vector<double>& p, size_t base, size_t k) {
   return std::bit_cast<float>(static_cast<uint32_t>(k % 2 ? bits >> 32 : bits));
 }
 
-bool is_voxel_leaf(const Node& n) {
-  return n.kind == NodeKind::Terminal && n.expander == kExpanderVdb &&
-         n.params.size() >= kCellsStart &&
-         n.params.size() == kCellsStart + static_cast<size_t>(n.params[1]) * kCellRecord;
+std::string check_voxel_cells(const Node& n) {
+  if (n.params.size() < kCellsStart) return "a voxel cell array without its header";
+  double cells = n.params[1];
+  if (!(cells >= 1 && cells <= kVdbLeafDim * kVdbLeafDim * kVdbLeafDim) ||
+      n.params.size() != kCellsStart + static_cast<size_t>(cells) * kCellRecord)
+    return "a voxel cell array whose size does not match its cell count";
+  return "";
 }
 
 namespace {

@@ -9,6 +9,7 @@
 #pragma once
 #include <array>
 #include <optional>
+#include <string>
 
 #include "core/builder.h"
 #include "core/expander.h"
@@ -46,9 +47,11 @@ float packed_sample(const std::vector<double>& p, size_t base, size_t k);
 std::optional<Part> add_vdb_leaf(GraphBuilder& builder, const VdbLeafSamples& leaf,
                                  VdbAccuracy accuracy, uint32_t material);
 
-// A leaf's expansion: one terminal holding its surface cells, each the
-// point-box of the zero set's piece inside one voxel cell (a cell array).
-bool is_voxel_leaf(const Node& n);
+// A leaf's expansion: one terminal (TerminalKind::VoxelCells) holding its
+// surface cells, each the point-box of the zero set's piece inside one voxel
+// cell (a cell array). check_voxel_cells: empty when n's parameters have a
+// cell array's shape, else why not.
+std::string check_voxel_cells(const Node& n);
 // The nearest cell hit within [tmin, tmax], in the leaf's frame. Box: the
 // middle of the ray's chord through the cell's box (the box bounds the cell's
 // piece of the zero set), taken when the field changes sign along the chord

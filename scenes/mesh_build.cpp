@@ -193,7 +193,7 @@ class MeshItems final : public HierarchyItems {
     }
     if (!(length(mean) > 0.5)) return;  // normals that cancel out: keep the face's
     Node& node = graph_.at(p.node);
-    Vec3 g = geometric_normal(node);
+    Vec3 g = box_normal(node);
     for (Vec3& n : normals)
       if (dot(n, g) < 0) n = -n;
     mean = normalize(mean);

@@ -1,5 +1,6 @@
 #include "service/routes_editor.h"
 
+#include "core/terminal.h"
 #include "service/http_util.h"
 #include "store/store_error.h"
 
@@ -41,6 +42,7 @@ json node_json(NodeId id, const Node& n) {
             {"summary", summary_json(n.summary)},
             {"edges", edges}};
   if (n.kind == NodeKind::Terminal) {
+    j["terminal"] = terminal_kind_name(n.terminal);
     j["normal"] = vec_json(n.normal);
     j["material"] = n.material;
     j["bounds"] = n.bounds.size();

@@ -8,7 +8,8 @@
 namespace boxwood {
 
 // 2: terminal records carry their normal plane (interpolated vertex normals).
-constexpr int kStoreFormatVersion = 2;
+// 3: terminal records name their kind (box, normal plane, voxel cells, fog).
+constexpr int kStoreFormatVersion = 3;
 constexpr const char* kStoreFormatName = "boxwood-store";
 constexpr uint32_t kStoreApplicationId = 0x426F7877;  // "Boxw"
 constexpr uint32_t kClusterMagic = 0x4C435842;        // "BXCL" little-endian

@@ -79,6 +79,7 @@ void put_node(Out& out, const Node& n, IdRemap remap) {
       for (const Edge& e : n.edges) put_edge(out, e, remap);
       break;
     case NodeKind::Terminal:
+      out.u8(static_cast<uint8_t>(n.terminal));
       put_vec3(out, n.normal);
       out.varint(n.material);
       out.varint(n.bounds.size());
@@ -175,6 +176,9 @@ Node decode_node(ByteReader& in) {
       break;
     }
     case NodeKind::Terminal: {
+      uint8_t terminal = in.u8();
+      if (terminal >= kTerminalKinds) in.fail("an unknown terminal kind");
+      n.terminal = static_cast<TerminalKind>(terminal);
       n.normal = get_vec3(in);
       n.material = get_u32_varint(in, "a material index");
       n.bounds.resize(get_count(in, kHalfPlaneBytes, "half-plane"));
@@ -185,9 +189,9 @@ Node decode_node(ByteReader& in) {
       }
       n.params.resize(get_count(in, 8, "parameter"));
       for (double& p : n.params) p = in.f64();
-      if (!n.params.empty() && n.params.size() != kNormalPlaneParams)
-        in.fail("a terminal's normal plane has " + std::to_string(n.params.size()) +
-                " numbers, not " + std::to_string(kNormalPlaneParams));
+      // Each kind's parameters are checked here, so a damaged record is
+      // refused on reading rather than misread on a ray.
+      if (std::string why = check_terminal(n); !why.empty()) in.fail(why);
       break;
     }
     case NodeKind::Deferred: {

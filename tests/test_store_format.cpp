@@ -44,8 +44,11 @@ Node random_node(test::Rng& r, NodeKind kind, NodeId max_child) {
     int b = r.integer(0, 5);
     for (int i = 0; i < b; ++i)
       n.bounds.push_back({r.uniform(-1, 1), r.uniform(-1, 1), r.uniform(-1, 1)});
-    if (r.chance(0.5))  // a normal plane
+    if (r.chance(0.5)) {  // a normal plane, on a flat face
+      n.terminal = TerminalKind::NormalPlane;
+      n.half.z = 0;
       for (size_t i = 0; i < kNormalPlaneParams; ++i) n.params.push_back(r.uniform(-2, 2));
+    }
   } else {
     n.expander = static_cast<uint32_t>(r.integer(1, 15));
     n.material = static_cast<uint32_t>(r.integer(0, 100));
@@ -80,6 +83,7 @@ void expect_same(const Node& a, const Node& b) {
     EXPECT_TRUE(same_bits(x.child_summary, y.child_summary));
   }
   if (a.kind == NodeKind::Terminal) {
+    EXPECT_EQ(a.terminal, b.terminal);
     EXPECT_TRUE(same_bits(a.normal, b.normal));
   }
   if (a.kind != NodeKind::Interior) {

@@ -7,6 +7,7 @@
 #include <cstring>
 
 #include "core/render.h"
+#include "frontend/source.h"
 #include "store/node_store.h"
 #include "store_support.h"
 
@@ -153,6 +154,35 @@ TEST_F(StoreRender, OnlyPiercedClustersAreRead) {
   EXPECT_GT(c.store_reads, 0u);
   EXPECT_LT(c.store_reads, meta.layout().clusters / 2)
       << "a street-level view should touch a small part of the store";
+}
+
+}  // namespace
+}  // namespace boxwood
+
+namespace boxwood {
+namespace {
+
+// Every kind of terminal and deferred node survives a store: each built-in
+// scene (fog bricks and voxel cell arrays included) and each sample scene
+// renders from its store exactly as from memory.
+TEST(StoreRoundTrip, EveryBuiltInAndSampleSceneRendersFromItsStoreBitForBit) {
+  test::TempDir dir;
+  std::vector<std::string> sources = {"builtin:city", "builtin:teapot", "builtin:vdb",
+                                      "builtin:vdb?coarse=1&refined=1", "builtin:vdb?fog=1"};
+  for (const auto& f : test::fs::directory_iterator(BOXWOOD_SOURCE_DIR "/scenes"))
+    if (f.path().extension() == ".json") sources.push_back(f.path().string());
+  for (const std::string& src : sources) {
+    Scene mem = open_source(src, {});
+    std::string db = dir.path("s.db");
+    build_store(db, [&](GraphSink& sink) { return load_scene_source(src, &sink); });
+    Scene st = open_source(db, {});
+    RenderSettings rs;
+    rs.width = 64;
+    rs.height = 48;
+    rs.threads = 2;
+    Image want = render(mem, mem.views.at(0), rs).image;
+    EXPECT_TRUE(test::same_pixels(render(st, st.views.at(0), rs).image, want)) << src;
+  }
 }
 
 }  // namespace

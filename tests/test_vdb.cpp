@@ -8,6 +8,7 @@
 #include "core/effect_plan.h"
 #include "core/reference.h"
 #include "core/render.h"
+#include "core/terminal.h"
 #include "core/trace.h"
 #include "core/vdb_fog.h"
 #include "core/vdb_leaf.h"
@@ -185,7 +186,8 @@ TEST(VdbFog, OpticalDepthIsDensityTimesLength) {
   auto p = add_vdb_fog_brick(b, s, 0);
   ASSERT_TRUE(p);
   const Node& n = g.at(p->node);
-  ASSERT_TRUE(is_fog_brick(n));
+  ASSERT_EQ(n.terminal, TerminalKind::FogBrick);
+  ASSERT_EQ(check_terminal(n), "");
   double sum = 0;
   // Along x through the brick's frame: density 0.5 up to x = 4, then falling
   // linearly to 0 at x = 5.
