@@ -13,7 +13,11 @@ option(BOXWOOD_SANITIZE "address,undefined | thread | empty" "")
 set(BOXWOOD_SANITIZE "" CACHE STRING "Sanitizers: address,undefined or thread")
 
 # Warnings are errors for the project's own code only (applied per target).
-set(BOXWOOD_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion -Werror)
+# Designated initialisers name only the members they set and leave the rest
+# at their defaults, which is what they are for: GCC's missing-field warning
+# would forbid exactly that, so it is off.
+set(BOXWOOD_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
+  -Wno-missing-field-initializers -Werror)
 
 if(BOXWOOD_SANITIZE)
   add_compile_options(-fsanitize=${BOXWOOD_SANITIZE} -fno-omit-frame-pointer)
@@ -49,6 +53,7 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
 
 # The rooms, each a library, in dependency order (docs/ARCHITECTURE.md).
+add_subdirectory(base)
 add_subdirectory(core)
 add_subdirectory(scenes)
 add_subdirectory(store)

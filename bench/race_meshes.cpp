@@ -1,4 +1,5 @@
 #include "bench/race_meshes.h"
+#include "base/hash.h"
 
 #include <cmath>
 #include <unordered_map>
@@ -15,14 +16,6 @@ void add_triangle(Triangles* t, Vec3 a, Vec3 b, Vec3 c) {
 
 namespace {
 
-uint64_t hash3(int64_t x, int64_t y, int64_t z, uint64_t seed) {
-  uint64_t h = seed ^ (static_cast<uint64_t>(x) * 0x9E3779B97F4A7C15ull) ^
-               (static_cast<uint64_t>(y) * 0xC2B2AE3D27D4EB4Full) ^
-               (static_cast<uint64_t>(z) * 0x165667B19E3779F9ull);
-  h = (h ^ (h >> 31)) * 0xBF58476D1CE4E5B9ull;
-  return h ^ (h >> 29);
-}
-
 // Trilinear value noise in [-1, 1].
 double noise(Vec3 p, uint64_t seed) {
   double fx = std::floor(p.x), fy = std::floor(p.y), fz = std::floor(p.z);
@@ -32,7 +25,7 @@ double noise(Vec3 p, uint64_t seed) {
   v = v * v * (3 - 2 * v);
   w = w * w * (3 - 2 * w);
   auto at = [&](int dx, int dy, int dz) {
-    return static_cast<double>(hash3(x + dx, y + dy, z + dz, seed) >> 11) / 4503599627370496.0 -
+    return static_cast<double>(coord_hash(x + dx, y + dy, z + dz, seed) >> 11) / 4503599627370496.0 -
            1.0;
   };
   auto lerp = [](double a, double b, double t) { return a + (b - a) * t; };

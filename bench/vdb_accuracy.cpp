@@ -44,7 +44,7 @@ Trace trace_all(const Scene& base, int w, int h, int repeats) {
   out.seconds = kInfinity;
   for (int rep = 0; rep < std::max(1, repeats); ++rep) {
     Scene s = base;
-    s.nodes = std::make_shared<WorkingSet>(base.nodes, WorkingSetOptions{0, 16, true});
+    s.nodes = std::make_shared<WorkingSet>(base.nodes, WorkingSetOptions{});
     TraceCounters counters;
     Tracer tracer(s, counters);
     std::vector<double> t(static_cast<size_t>(w) * h);

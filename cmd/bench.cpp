@@ -6,9 +6,11 @@
 #include <memory>
 #include <stdexcept>
 
+#include "base/atomic_file.h"
 #include "bench/report/reports.h"
 #include "frontend/parse_values.h"
 #include "cmd/commands.h"
+#include "frontend/render_request.h"
 #include "frontend/source.h"
 
 namespace boxwood {
@@ -67,17 +69,6 @@ std::vector<double> parse_tol_list(const std::string& flag, const std::string& v
   return out;
 }
 
-View find_view(const Scene& scene, const std::string& name) {
-  if (scene.views.empty()) throw std::invalid_argument(scene.name + ": the scene has no views");
-  if (name.empty()) return scene.views.front();
-  std::string names;
-  for (const View& v : scene.views) {
-    if (v.name == name) return v;
-    names += (names.empty() ? "" : ", ") + v.name;
-  }
-  throw std::invalid_argument("--view: no view '" + name + "' (have: " + names + ")");
-}
-
 enum class Kind { Throughput, Spp, Lod, Tol, Coherence };
 
 int run_bench(Kind kind, const BenchArgs& a) {
@@ -104,22 +95,22 @@ int run_bench(Kind kind, const BenchArgs& a) {
     tol = parse_tol_list("--tol-list", a.tol_list);
     if (!(a.reference_tol > 0)) throw std::invalid_argument("--reference-tol must be > 0");
   }
-  if (!a.markdown.empty()) check_output_path("--markdown", a.markdown);
-  if (!a.csv.empty()) check_output_path("--csv", a.csv);
+  if (!a.markdown.empty()) check_destination(a.markdown);
+  if (!a.csv.empty()) check_destination(a.csv);
   if (!a.plot.empty()) {
     if (kind == Kind::Coherence)
       throw std::invalid_argument("--plot: the coherence report has no plot");
-    check_output_path("--plot", a.plot);
+    check_destination(a.plot);
     if (a.plot.size() < 4 || a.plot.compare(a.plot.size() - 4, 4, ".png") != 0)
       throw std::invalid_argument("--plot: '" + a.plot + "' must end in .png");
     require_gnuplot();
   }
 
-  Scene scene = open_source(a.source, SourceOptions{});
+  Scene scene = open_source(a.source, {});
   BenchTarget t;
   t.source = a.source;
   t.scene = &scene;
-  t.view = find_view(scene, a.view);
+  t.view = resolve_view(scene, {.name = a.view});
   t.base.width = size.w;
   t.base.height = size.h;
   t.base.spp = a.spp;
@@ -128,7 +119,7 @@ int run_bench(Kind kind, const BenchArgs& a) {
   t.base.threads = a.threads;
   t.repeats = a.repeats;
   t.log = [](const std::string& line) { std::fprintf(stderr, "bench: %s\n", line.c_str()); };
-  t.reopen = [&a](bool keep) { return open_source(a.source, SourceOptions{0, keep}); };
+  t.reopen = [&a](bool keep) { return open_source(a.source, {.keep_expansions = keep}); };
 
   Report r = kind == Kind::Throughput ? throughput_report(t, threads)
              : kind == Kind::Spp      ? spp_report(t, spp, a.reference_spp, a.threshold)
@@ -139,8 +130,8 @@ int run_bench(Kind kind, const BenchArgs& a) {
   if (a.markdown.empty())
     std::fputs(md.c_str(), stdout);
   else
-    write_text_file(a.markdown, md);
-  if (!a.csv.empty()) write_text_file(a.csv, csv(r.table));
+    write_file_atomically(a.markdown, md);
+  if (!a.csv.empty()) write_file_atomically(a.csv, csv(r.table));
   if (!a.plot.empty()) write_plot(r.table, r.plot, a.plot);
   return 0;
 }

@@ -5,6 +5,7 @@
 #include "cmd/commands.h"
 #include "frontend/source.h"
 #include "frontend/stats_json.h"
+#include "store/counts_json.h"
 
 namespace boxwood {
 
@@ -27,7 +28,7 @@ int run_info(const InfoArgs& a) {
   if (s.effects.refraction) effects.push_back("refraction");
   if (a.json) {
     nlohmann::json j = {{"scene", s.name},
-                        {"nodes", counts_json(s.counts)},
+                        {"nodes", counts_to_json(s.counts)},
                         {"bounds", {{lo.x, lo.y, lo.z}, {hi.x, hi.y, hi.z}}},
                         {"materials", s.materials.size()},
                         {"lights", s.lights.size()},

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "core/render.h"
+#include "base/atomic_file.h"
 #include "frontend/parse_values.h"
 #include "cmd/commands.h"
 #include "imageio/image_io.h"
@@ -30,10 +31,7 @@ struct RenderArgs {
 void check_writable(const std::string& path) {
   if (!supported_image_path(path))
     throw std::invalid_argument(path + ": unsupported image type (use .png, .jpg, .exr or .tif)");
-  std::string dir = path.find('/') == std::string::npos ? "." : path.substr(0, path.rfind('/'));
-  if (dir.empty()) dir = "/";
-  if (::access(dir.c_str(), W_OK) != 0)
-    throw std::invalid_argument(path + ": the folder does not exist or is not writable");
+  check_destination(path);
   prepare_image_output(path);
 }
 
@@ -86,12 +84,13 @@ int run_render(const RenderArgs& a) {
     throw std::invalid_argument("--fov must be in (0, 180) degrees");
   if (a.lod < 0) throw std::invalid_argument("--lod must be >= 0");
   if (a.tol <= 0) throw std::invalid_argument("--tol must be > 0");
-  if (a.cache_mb < 0) throw std::invalid_argument("--cache-mb must be >= 0");
   if (a.threads < 0) throw std::invalid_argument("--threads must be >= 0");
-  Shard shard = a.tiles.empty() ? Shard{} : parse_shard("--tiles", a.tiles);
+  TileSubset tiles = a.tiles.empty() ? TileSubset{} : parse_tile_subset("--tiles", a.tiles);
+  WorkingSetOptions cache{.budget_bytes = megabytes("--cache-mb", a.cache_mb),
+                          .keep_expansions = !a.discard_expansions};
   check_writable(a.output);
 
-  Scene scene = open_source(a.source, SourceOptions{a.cache_mb, !a.discard_expansions});
+  Scene scene = open_source(a.source, cache);
   View view = pick_view(scene, a);
 
   ImageRequest request;
@@ -108,8 +107,7 @@ int run_render(const RenderArgs& a) {
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(std::string("--window: ") + e.what());
   }
-  s.shard = shard.index;
-  s.shards = shard.count;
+  s.tiles = tiles;
   s.scattered = a.order == "scattered";
   if (::isatty(STDERR_FILENO)) s.progress = progress_bar;
   RenderResult r = render(scene, view, s);

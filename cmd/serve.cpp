@@ -13,6 +13,7 @@
 
 #include "scenes/builtin.h"
 #include "cmd/commands.h"
+#include "frontend/parse_values.h"
 #include "service/http_service.h"
 
 namespace boxwood {
@@ -23,7 +24,7 @@ struct ServeArgs {
   std::vector<std::string> sources;
   std::string host = "127.0.0.1", token_file;
   int port = 8080;
-  double cache_mb = 0;
+  double cache_mb = 0, tile_cache_mb = 64;  // as given; in bytes in options
   ServeOptions options;
 };
 
@@ -42,12 +43,11 @@ std::string read_token(const std::string& path) {
   return token;
 }
 
-void check(const ServeArgs& a) {
-  const ServeLimits& l = a.options.limits;
+void check(ServeArgs& a) {
+  ServeLimits& l = a.options.limits;
+  a.options.cache.budget_bytes = megabytes("--cache-mb", a.cache_mb);
+  l.tile_cache_bytes = megabytes("--tile-cache-mb", a.tile_cache_mb);
   if (a.port < 0 || a.port > 65535) throw std::invalid_argument("--port must be from 0 to 65535");
-  if (a.cache_mb < 0) throw std::invalid_argument("--cache-mb must be >= 0");
-  if (!(l.tile_cache_mb >= 0 && l.tile_cache_mb <= 1 << 20))
-    throw std::invalid_argument("--tile-cache-mb must be from 0 to 1048576");
   if (l.max_renders < 1 || l.max_renders > 256)
     throw std::invalid_argument("--max-renders must be from 1 to 256");
   if (l.max_queued < 0 || l.max_queued > 4096)
@@ -77,7 +77,7 @@ int run_serve(ServeArgs a) {
   SceneRegistry registry;
   if (a.sources.empty())
     for (const std::string& name : builtin_names()) a.sources.push_back("builtin:" + name);
-  for (const std::string& s : a.sources) registry.add(s, SourceOptions{a.cache_mb});
+  for (const std::string& s : a.sources) registry.add(s, a.options.cache);
 
   ServiceState state(registry, a.options);
   httplib::Server server;
@@ -126,7 +126,7 @@ Command add_serve_command(CLI::App& app) {
   c->add_option("--port", a->port, "Port (0: any free one, printed at start)")
       ->capture_default_str();
   c->add_option("--cache-mb", a->cache_mb, "Working-set budget for stores, MB (0: unlimited)");
-  c->add_option("--tile-cache-mb", l.tile_cache_mb, "Budget of the encoded-tile cache, MB")
+  c->add_option("--tile-cache-mb", a->tile_cache_mb, "Budget of the encoded-tile cache, MB")
       ->capture_default_str();
   c->add_option("--token-file", a->token_file,
                 "File whose first line is the editor's bearer token (without it editing is off)");

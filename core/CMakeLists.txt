@@ -4,4 +4,4 @@ add_library(boxwood_core
   bezier.cpp expander.cpp gather.cpp patch_expander.cpp polygon.cpp tree_expander.cpp vdb_leaf.cpp
   vdb_fog.cpp)
 boxwood_target(boxwood_core)
-target_link_libraries(boxwood_core PUBLIC TBB::tbb Threads::Threads)
+target_link_libraries(boxwood_core PUBLIC boxwood_base TBB::tbb Threads::Threads)

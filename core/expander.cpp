@@ -1,4 +1,5 @@
 #include "core/expander.h"
+#include "base/hash.h"
 
 #include <array>
 #include <atomic>
@@ -37,13 +38,8 @@ NodeId derived_id(const Node& d) {
   // byte (this runs for every child of every expansion), and a 63-bit id whose
   // collisions (which would show one patch's expansion for another) are as rare
   // as a random hash's.
-  uint64_t h = 0x9E3779B97F4A7C15ull;
-  auto mix = [&h](uint64_t v) {
-    uint64_t z = h ^ v;
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    h = (z ^ (z >> 31)) + 0x9E3779B97F4A7C15ull;
-  };
+  uint64_t h = kGoldenGamma;
+  auto mix = [&h](uint64_t v) { h = mix64(h ^ v) + kGoldenGamma; };
   mix(d.expander);
   mix(d.material);
   for (double p : d.params) {

@@ -1,4 +1,5 @@
 #include "core/render.h"
+#include "base/hash.h"
 
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
@@ -25,10 +26,7 @@ void pixel_samples(int64_t px, int64_t py, int spp, double* xy) {
     return;
   }
   // Cranley–Patterson rotation of the R2 sequence by a hash of the pixel.
-  uint64_t h = static_cast<uint64_t>(px) * 0x9E3779B97F4A7C15ull ^
-               static_cast<uint64_t>(py) * 0xC2B2AE3D27D4EB4Full;
-  h = (h ^ (h >> 31)) * 0xBF58476D1CE4E5B9ull;
-  h ^= h >> 29;
+  uint64_t h = coord_hash(px, py);
   double rx = static_cast<double>(h >> 40) / 16777216.0;
   double ry = static_cast<double>((h >> 16) & 0xFFFFFF) / 16777216.0;
   constexpr double a1 = 0.7548776662466927, a2 = 0.5698402909980532;  // 1/φ₂, 1/φ₂²
@@ -54,8 +52,8 @@ void check(const RenderSettings& s) {
   if (s.spp < 1) throw std::invalid_argument("spp must be at least 1");
   if (!(s.lod_px >= 0) || !std::isfinite(s.lod_px))
     throw std::invalid_argument("lod must be a finite number >= 0");
-  if (s.shards < 1 || s.shard < 0 || s.shard >= s.shards)
-    throw std::invalid_argument("shard must be I/N with 0 <= I < N");
+  if (s.tiles.count < 1 || s.tiles.index < 0 || s.tiles.index >= s.tiles.count)
+    throw std::invalid_argument("the tile subset must be I/N with 0 <= I < N");
   if (s.threads < 0) throw std::invalid_argument("threads must be >= 0");
   if (!(s.tol_px > 0) || !std::isfinite(s.tol_px))
     throw std::invalid_argument("tol must be a finite number > 0");
@@ -125,7 +123,7 @@ RenderResult render(const Scene& scene, const View& view, const RenderSettings& 
   std::mutex progress_mutex;
 
   auto render_tile = [&](int tile) {
-    if (tile % s.shards != s.shard || stop.load()) return;
+    if (tile % s.tiles.count != s.tiles.index || stop.load()) return;
     if (s.cancelled && s.cancelled()) {
       stop = true;
       return;

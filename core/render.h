@@ -11,6 +11,12 @@
 
 namespace boxwood {
 
+// A shard of a render split over processes (`render --tiles I/N`): the tiles
+// whose index in row-major order is `index` modulo `count`.
+struct TileSubset {
+  int index = 0, count = 1;
+};
+
 struct RenderSettings {
   int width = 640, height = 480;  // the image produced
   // The full image this one is a window of (0: the same as width/height), and
@@ -21,7 +27,7 @@ struct RenderSettings {
   double lod_px = 0;          // resolution clipping: 0 searches to the terminals
   double tol_px = 0.5;        // expanded surfaces stop subdividing under this many pixels
   int threads = 0;            // 0: all cores
-  int shard = 0, shards = 1;  // render only tiles with index % shards == shard
+  TileSubset tiles;           // which tiles to render (all, by default)
   // Work units of scattered pixels instead of 32x32 tiles: neighbours are far
   // apart in time, which defeats the working set's coherence (a benchmark of
   // it). The image is the same.

@@ -1,4 +1,5 @@
 #include "core/trace.h"
+#include "base/hash.h"
 
 #include <algorithm>
 #include <cassert>
@@ -37,10 +38,7 @@ uint64_t TraceCounters::total_nodes_visited() const {
 }
 
 uint64_t extend_path(uint64_t path, uint64_t edge) {
-  uint64_t z = path + 0x9E3779B97F4A7C15ull * (edge + 1);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
+  return mix64(path + kGoldenGamma * (edge + 1));
 }
 
 // One link per level from the root: the map into this node's frame.

@@ -1,4 +1,5 @@
 #include "core/tree_expander.h"
+#include "base/hash.h"
 
 #include <array>
 #include <map>
@@ -30,16 +31,10 @@ Branch branch_of(const Node& d) {
           static_cast<uint32_t>(d.params[3])};
 }
 
-uint64_t mix(uint64_t z) {
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
-
 // Where child i of a branch of this variant sits, in the branch's frame (base at
 // the origin, growing along +z to z = 1).
 Affine child_place(const Branch& b, int i) {
-  uint64_t h = mix(b.seed * 1000003ull + static_cast<uint64_t>(b.variant) * 31 + i);
+  uint64_t h = mix64(b.seed * 1000003ull + static_cast<uint64_t>(b.variant) * 31 + i);
   double phi = 120.0 * i + 35.0 * b.variant + static_cast<double>(h % 40);
   double theta = 28.0 + static_cast<double>((h >> 8) % 25);
   return compose(
@@ -51,7 +46,7 @@ Affine child_place(const Branch& b, int i) {
 Branch child_branch(const Branch& b, int i) {
   Branch c = b;
   c.depth = b.depth - 1;
-  c.variant = static_cast<int>(mix(b.seed + 7ull * b.variant + 13ull * i) % kVariants);
+  c.variant = static_cast<int>(mix64(b.seed + 7ull * b.variant + 13ull * i) % kVariants);
   return c;
 }
 

@@ -5,23 +5,14 @@
 #include <stdexcept>
 #include <vector>
 
+#include "base/paths.h"
+
 namespace boxwood {
 
 namespace {
 
 [[noreturn]] void bad(const std::string& flag, const std::string& v, const std::string& want) {
   throw std::invalid_argument(flag + ": '" + v + "' is not " + want);
-}
-
-std::vector<std::string> split(const std::string& v, char sep) {
-  std::vector<std::string> out;
-  size_t i = 0;
-  for (;;) {
-    size_t j = v.find(sep, i);
-    out.push_back(v.substr(i, j == std::string::npos ? std::string::npos : j - i));
-    if (j == std::string::npos) return out;
-    i = j + 1;
-  }
 }
 
 bool to_int(const std::string& s, int* out) {
@@ -37,6 +28,14 @@ double parse_number(const std::string& flag, const std::string& v) {
   if (v.empty() || ec != std::errc() || p != v.data() + v.size() || !std::isfinite(x))
     bad(flag, v, "a finite number");
   return x;
+}
+
+uint64_t megabytes(const std::string& flag, double mb) {
+  constexpr double kMaxMB = 1 << 30;  // 1 PB: beyond any machine, within uint64_t bytes
+  if (!(mb >= 0 && mb <= kMaxMB))
+    throw std::invalid_argument(flag + " must be a number of MB from 0 to " +
+                                std::to_string(static_cast<uint64_t>(kMaxMB)));
+  return static_cast<uint64_t>(mb * 1048576.0);
 }
 
 Size2 parse_size(const std::string& flag, const std::string& v) {
@@ -56,9 +55,9 @@ Vec3 parse_vec3(const std::string& flag, const std::string& v) {
           parse_number(flag, parts[2])};
 }
 
-Shard parse_shard(const std::string& flag, const std::string& v) {
+TileSubset parse_tile_subset(const std::string& flag, const std::string& v) {
   auto parts = split(v, '/');
-  Shard s;
+  TileSubset s;
   if (parts.size() != 2 || !to_int(parts[0], &s.index) || !to_int(parts[1], &s.count) ||
       s.count < 1 || s.index < 0 || s.index >= s.count)
     bad(flag, v, "I/N with 0 <= I < N");

@@ -3,6 +3,7 @@
 #pragma once
 #include <string>
 
+#include "core/render.h"
 #include "core/vec.h"
 
 namespace boxwood {
@@ -10,13 +11,13 @@ namespace boxwood {
 struct Size2 {
   int w = 0, h = 0;
 };
-struct Shard {
-  int index = 0, count = 1;
-};
 
 Size2 parse_size(const std::string& flag, const std::string& v);  // "WxH", 1..32768 each
 Vec3 parse_vec3(const std::string& flag, const std::string& v);    // "X,Y,Z", finite
-Shard parse_shard(const std::string& flag, const std::string& v);  // "I/N", 0 <= I < N
+TileSubset parse_tile_subset(const std::string& flag, const std::string& v);  // "I/N", 0 <= I < N
 double parse_number(const std::string& flag, const std::string& v);
+
+// A budget given in MB (a cache's): finite, from 0 to 2^30 MB, in bytes.
+uint64_t megabytes(const std::string& flag, double mb);
 
 }  // namespace boxwood

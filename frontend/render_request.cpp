@@ -4,17 +4,25 @@
 
 namespace boxwood {
 
+const View* find_view(const Scene& scene, const std::string& name) {
+  for (const View& v : scene.views)
+    if (v.name == name) return &v;
+  return nullptr;
+}
+
+std::string no_such_view(const Scene& scene, const std::string& name) {
+  std::string names;
+  for (const View& v : scene.views) names += (names.empty() ? "" : ", ") + v.name;
+  return scene.name + " has no view '" + name + "' (have: " + names + ")";
+}
+
 View resolve_view(const Scene& scene, const ViewChoice& c) {
   const View* base = nullptr;
   if (c.name.empty()) {
     if (!scene.views.empty()) base = &scene.views.front();
   } else {
-    std::string names;
-    for (const View& v : scene.views) {
-      names += (names.empty() ? "" : ", ") + v.name;
-      if (v.name == c.name) base = &v;
-    }
-    if (!base) throw std::invalid_argument("no view '" + c.name + "' (have: " + names + ")");
+    base = find_view(scene, c.name);
+    if (!base) throw std::invalid_argument(no_such_view(scene, c.name));
   }
   if (!base && !(c.eye && c.look))
     throw std::invalid_argument("the scene has no views: give eye and look");

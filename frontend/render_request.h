@@ -38,6 +38,11 @@ struct ImageRequest {
 // Full images up to 2^53 pixels a side keep every pixel coordinate exact.
 constexpr int64_t kMaxFullSide = int64_t{1} << 53;
 
+// The scene's view named `name`, or null.
+const View* find_view(const Scene& scene, const std::string& name);
+// The message for a view the scene does not have, listing those it has.
+std::string no_such_view(const Scene& scene, const std::string& name);
+
 // Throws std::invalid_argument: an unknown view name (listing the scene's), a
 // fov outside (0, 180), a scene without views and no eye/look given.
 View resolve_view(const Scene& scene, const ViewChoice& choice);

@@ -23,18 +23,14 @@ Scene load_scene_source(const std::string& source, GraphSink* sink) {
                                        : load_scene_file(source, sink);
 }
 
-Scene open_source(const std::string& source, const SourceOptions& options) {
-  if (!(options.cache_mb >= 0)) throw std::invalid_argument("the cache budget must be >= 0 MB");
-  auto budget = static_cast<uint64_t>(options.cache_mb * 1048576.0);
+Scene open_source(const std::string& source, const WorkingSetOptions& cache) {
   // A store by content, or by name (so that a damaged one says it is damaged
   // rather than failing as a scene file).
   bool named_store = source.size() > 3 && source.compare(source.size() - 3, 3, ".db") == 0;
-  if (is_sqlite_file(source) || named_store)
-    return open_store(source, budget, options.keep_expansions);
+  if (is_sqlite_file(source) || named_store) return open_store(source, cache);
   Scene s = load_scene_source(source);
   // The graph is in memory; the working set keeps its expansions.
-  s.nodes =
-      std::make_shared<WorkingSet>(s.nodes, WorkingSetOptions{budget, 16, options.keep_expansions});
+  s.nodes = std::make_shared<WorkingSet>(s.nodes, cache);
   return s;
 }
 

@@ -4,18 +4,14 @@
 
 #include "core/builder.h"
 #include "core/scene.h"
+#include "store/working_set.h"
 
 namespace boxwood {
 
-struct SourceOptions {
-  double cache_mb = 0;  // working-set budget; 0: unlimited
-  // False re-expands procedural surfaces for every ray (WorkingSetOptions).
-  bool keep_expansions = true;
-};
-
 // Throws std::runtime_error (SceneError, StoreError) with a one-line reason.
-// A store is told by its content (the SQLite magic) or a .db name.
-Scene open_source(const std::string& source, const SourceOptions& options);
+// A store is told by its content (the SQLite magic) or a .db name. Its nodes,
+// or a scene's expansions, come through a working set with these options.
+Scene open_source(const std::string& source, const WorkingSetOptions& cache);
 
 // A scene file or builtin:NAME, built into memory or streamed into `sink`
 // (what `boxwood build` stores). Throws SceneError.

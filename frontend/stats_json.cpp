@@ -1,18 +1,10 @@
 #include "frontend/stats_json.h"
 
+#include "store/counts_json.h"
+
 namespace boxwood {
 
 using nlohmann::json;
-
-json counts_json(const NodeCounts& c) {
-  return {{"stored", c.stored},
-          {"terminal_stored", c.terminal_stored},
-          {"terminal_instanced", c.terminal_instanced},
-          {"edges", c.edges},
-          {"depth", c.depth},
-          {"bytes", c.bytes},
-          {"merged", c.merged}};
-}
 
 json cache_json(const CacheCounters& c) {
   return {{"hits", c.hits},
@@ -49,7 +41,7 @@ json stats_json(const Scene& scene, const RenderResult& r, const RenderSettings&
           {"mrays_per_s", r.time_s > 0 ? static_cast<double>(r.counters.rays[0]) / r.time_s / 1e6 : 0},
           {"pixels", pixels},
           {"cache", cache_json(scene.nodes->cache_counters())},
-          {"nodes", counts_json(scene.counts)}};
+          {"nodes", counts_to_json(scene.counts)}};
 }
 
 }  // namespace boxwood

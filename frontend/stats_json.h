@@ -7,7 +7,6 @@
 namespace boxwood {
 
 nlohmann::json stats_json(const Scene& scene, const RenderResult& r, const RenderSettings& s);
-nlohmann::json counts_json(const NodeCounts& c);
 nlohmann::json cache_json(const CacheCounters& c);
 
 }  // namespace boxwood

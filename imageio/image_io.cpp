@@ -8,6 +8,7 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "base/atomic_file.h"
 #include "imageio/oiio_codec.h"
 #include "imageio/png_codec.h"
 
@@ -71,21 +72,7 @@ void write_image(const Image& img, const std::string& path) {
   } catch (const std::exception& e) {
     throw std::runtime_error(path + ": cannot write: " + e.what());
   }
-  // A temporary beside the file, then a rename: a reader never sees half an image.
-  std::string tmp = path + ".part-" + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    out.close();
-    if (!out) {
-      std::remove(tmp.c_str());
-      throw std::runtime_error(path + ": cannot write");
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error(path + ": cannot write (rename failed)");
-  }
+  write_file_atomically(path, bytes);
 }
 
 Image read_image(const std::string& path) {

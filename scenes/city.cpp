@@ -1,4 +1,5 @@
 #include "scenes/city.h"
+#include "base/hash.h"
 
 #include <array>
 #include <cmath>
@@ -10,15 +11,9 @@ namespace boxwood {
 
 namespace {
 
-// splitmix64: a deterministic stream, the same on every machine.
 struct Rng {
-  uint64_t s;
-  uint64_t next() {
-    uint64_t z = (s += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
+  SplitMix64 s;
+  uint64_t next() { return s.next(); }
   int below(int n) { return static_cast<int>(next() % static_cast<uint64_t>(n)); }
 };
 

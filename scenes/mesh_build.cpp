@@ -14,17 +14,17 @@ namespace {
 
 // The flat boxes of one mesh over its welded vertices (equal positions are
 // one vertex, so pieces split at normal seams stay connected).
-struct Cells {
+struct FaceTable {
   std::vector<Vec3> points;
-  std::vector<uint32_t> begin{0};  // cell c has corners [begin[c], begin[c + 1])
+  std::vector<uint32_t> begin{0};  // face c has corners [begin[c], begin[c + 1])
   std::vector<uint32_t> corners;   // welded vertex per corner
   std::vector<uint32_t> normals;   // the file's normal per corner, or kNoIndex
-  std::vector<uint32_t> material;  // the scene's material per cell
+  std::vector<uint32_t> material;  // the scene's material per face
   const std::vector<Vec3>* file_normals = nullptr;
   double widen = 0;  // of every polygon, against cracks between their frames
 
   size_t size() const { return material.size(); }
-  std::span<const uint32_t> cell(size_t c) const {
+  std::span<const uint32_t> face(size_t c) const {
     return {corners.data() + begin[c], begin[c + 1] - begin[c]};
   }
 };
@@ -48,9 +48,9 @@ PointKey key_of(Vec3 p) {
   return k;
 }
 
-Cells make_cells(const Mesh& m, std::span<const uint32_t> materials, uint32_t fallback,
+FaceTable make_faces(const Mesh& m, std::span<const uint32_t> materials, uint32_t fallback,
                  MeshStats* st) {
-  Cells c;
+  FaceTable c;
   c.file_normals = &m.normals;
   std::unordered_map<PointKey, uint32_t, PointHash> welded;
   std::vector<uint32_t> weld(m.positions.size());
@@ -90,9 +90,9 @@ Cells make_cells(const Mesh& m, std::span<const uint32_t> materials, uint32_t fa
   return c;
 }
 
-// Connected pieces: cells sharing a vertex, transitively. Returns a piece id
-// per cell, numbered in order of first cell.
-std::vector<uint32_t> pieces_of(const Cells& c, uint32_t* count) {
+// Connected pieces: faces sharing a vertex, transitively. Returns a piece id
+// per face, numbered in order of first face.
+std::vector<uint32_t> pieces_of(const FaceTable& c, uint32_t* count) {
   std::vector<uint32_t> parent(c.points.size());
   for (uint32_t i = 0; i < parent.size(); ++i) parent[i] = i;
   auto find = [&](uint32_t x) {
@@ -100,33 +100,33 @@ std::vector<uint32_t> pieces_of(const Cells& c, uint32_t* count) {
     return x;
   };
   for (size_t k = 0; k < c.size(); ++k) {
-    auto cell = c.cell(k);
-    for (uint32_t v : cell.subspan(1)) {
-      uint32_t a = find(cell[0]), b = find(v);
+    auto face = c.face(k);
+    for (uint32_t v : face.subspan(1)) {
+      uint32_t a = find(face[0]), b = find(v);
       if (a != b) parent[std::max(a, b)] = std::min(a, b);
     }
   }
   std::unordered_map<uint32_t, uint32_t> label;
   std::vector<uint32_t> out(c.size());
   for (size_t k = 0; k < c.size(); ++k) {
-    auto [it, fresh] = label.try_emplace(find(c.cell(k)[0]), static_cast<uint32_t>(label.size()));
+    auto [it, fresh] = label.try_emplace(find(c.face(k)[0]), static_cast<uint32_t>(label.size()));
     out[k] = it->second;
   }
   *count = static_cast<uint32_t>(label.size());
   return out;
 }
 
-Piece piece_from(const Cells& c, const Mesh& m, std::span<const uint32_t> cells) {
+Piece piece_from(const FaceTable& c, const Mesh& m, std::span<const uint32_t> faces) {
   Piece p;
   std::unordered_map<uint32_t, uint32_t> local;
-  p.topology.push_back(static_cast<uint32_t>(cells.size()));
-  for (uint32_t k : cells) {
-    auto cell = c.cell(k);
-    p.topology.push_back(static_cast<uint32_t>(cell.size()));
+  p.topology.push_back(static_cast<uint32_t>(faces.size()));
+  for (uint32_t k : faces) {
+    auto face = c.face(k);
+    p.topology.push_back(static_cast<uint32_t>(face.size()));
     p.topology.push_back(c.material[k]);
-    for (size_t j = 0; j < cell.size(); ++j) {
-      auto [it, fresh] = local.try_emplace(cell[j], static_cast<uint32_t>(p.points.size()));
-      if (fresh) p.points.push_back(c.points[cell[j]]);
+    for (size_t j = 0; j < face.size(); ++j) {
+      auto [it, fresh] = local.try_emplace(face[j], static_cast<uint32_t>(p.points.size()));
+      if (fresh) p.points.push_back(c.points[face[j]]);
       p.topology.push_back(it->second);
       uint32_t nn = c.normals[c.begin[k] + j];
       p.normals.push_back(nn == kNoIndex ? Vec3{} : m.normals[nn]);
@@ -135,16 +135,16 @@ Piece piece_from(const Cells& c, const Mesh& m, std::span<const uint32_t> cells)
   return p;
 }
 
-// Items of a hierarchy: cells of a mesh, made into terminals when placed, and
-// parts already built (shared pieces). An item is a cell index, or kPlaced
-// plus an index into placed_: a large mesh holds 4 bytes per cell here.
+// Items of a hierarchy: faces of a mesh, made into terminals when placed, and
+// parts already built (shared pieces). An item is a face index, or kPlaced
+// plus an index into placed_: a large mesh holds 4 bytes per face here.
 class MeshItems final : public HierarchyItems {
  public:
-  MeshItems(MemoryGraph& g, GraphBuilder& b, const Cells& c, const std::string& origin,
+  MeshItems(MemoryGraph& g, GraphBuilder& b, const FaceTable& c, const std::string& origin,
             MeshStats* st)
-      : graph_(g), builder_(b), cells_(c), origin_(origin), st_(st) {}
+      : graph_(g), builder_(b), faces_(c), origin_(origin), st_(st) {}
 
-  void add_cell(uint32_t c) { items_.push_back(c); }
+  void add_face(uint32_t c) { items_.push_back(c); }
   void add_placed(const Placed& p) {
     items_.push_back(kPlaced | static_cast<uint32_t>(placed_.size()));
     placed_.push_back(p);
@@ -155,7 +155,7 @@ class MeshItems final : public HierarchyItems {
     uint32_t it = items_[i];
     if (it & kPlaced) return box_corners(placed_[it & ~kPlaced], out);
     out->clear();
-    for (uint32_t v : cells_.cell(it)) out->push_back(cells_.points[v]);
+    for (uint32_t v : faces_.face(it)) out->push_back(faces_.points[v]);
   }
   Placed make(size_t i) override {
     uint32_t it = items_[i];
@@ -164,7 +164,7 @@ class MeshItems final : public HierarchyItems {
     points(i, &pts);
     Part p;
     try {
-      p = builder_.polygon(pts, cells_.material[it], cells_.widen);
+      p = builder_.polygon(pts, faces_.material[it], faces_.widen);
     } catch (const std::invalid_argument& e) {
       throw MeshError(origin_ + ": a face cannot be built: " + e.what());
     }
@@ -177,17 +177,17 @@ class MeshItems final : public HierarchyItems {
   // Where the file gives normals, they are interpolated across the face (its
   // normal plane, core/terminal.h); their mean is the face's Node::normal, for
   // summaries. Both are in the face's frame, on the side of its geometric normal.
-  void shade_by_file_normals(uint32_t cell, const Part& p) {
+  void shade_by_file_normals(uint32_t face, const Part& p) {
     auto to_node = p.def_to_node.inverse();  // normals map by its transpose
     if (!to_node) return;
     std::vector<Vec3> corners, normals;
     Vec3 mean{0, 0, 0};
-    for (uint32_t k = cells_.begin[cell]; k < cells_.begin[cell + 1]; ++k) {
-      uint32_t n = cells_.normals[k];
+    for (uint32_t k = faces_.begin[face]; k < faces_.begin[face + 1]; ++k) {
+      uint32_t n = faces_.normals[k];
       if (n == kNoIndex) return;
-      Vec3 local = normalize(to_node->transpose_vector((*cells_.file_normals)[n]));
+      Vec3 local = normalize(to_node->transpose_vector((*faces_.file_normals)[n]));
       if (!is_finite(local)) return;
-      corners.push_back(p.def_to_node.point(cells_.points[cells_.corners[k]]));
+      corners.push_back(p.def_to_node.point(faces_.points[faces_.corners[k]]));
       normals.push_back(local);
       mean += local;
     }
@@ -204,7 +204,7 @@ class MeshItems final : public HierarchyItems {
   static constexpr uint32_t kPlaced = 0x80000000u;
   MemoryGraph& graph_;
   GraphBuilder& builder_;
-  const Cells& cells_;
+  const FaceTable& faces_;
   const std::string& origin_;
   MeshStats* st_;
   std::vector<uint32_t> items_;
@@ -246,9 +246,9 @@ class FileBuilder {
   MeshStats* st_;
   const std::string& origin_;
 
-  std::vector<Cells> cells_;                                     // per mesh drawn
-  std::vector<std::vector<uint32_t>> piece_of_cell_;             // per mesh
-  std::vector<std::vector<std::vector<uint32_t>>> piece_cells_;  // per mesh, per piece
+  std::vector<FaceTable> faces_;                                     // per mesh drawn
+  std::vector<std::vector<uint32_t>> piece_of_face_;             // per mesh
+  std::vector<std::vector<std::vector<uint32_t>>> piece_faces_;  // per mesh, per piece
   std::vector<char> drawn_;
   // Shared pieces, pooled over all meshes: which (mesh, piece) each is, its
   // original among them and the map onto it.
@@ -276,37 +276,37 @@ void FileBuilder::prepare_meshes() {
     if (n.mesh != kNoIndex) drawn_[n.mesh] = 1;
     stack.insert(stack.end(), n.children.begin(), n.children.end());
   }
-  cells_.resize(file_.meshes.size());
-  piece_of_cell_.resize(file_.meshes.size());
-  piece_cells_.resize(file_.meshes.size());
+  faces_.resize(file_.meshes.size());
+  piece_of_face_.resize(file_.meshes.size());
+  piece_faces_.resize(file_.meshes.size());
   for (size_t m = 0; m < file_.meshes.size(); ++m) {
     if (!drawn_[m]) continue;
-    cells_[m] = make_cells(file_.meshes[m], mats_, fallback_, st_);
+    faces_[m] = make_faces(file_.meshes[m], mats_, fallback_, st_);
     uint32_t count = 0;
-    piece_of_cell_[m] = pieces_of(cells_[m], &count);
-    piece_cells_[m].resize(count);
-    for (uint32_t k = 0; k < cells_[m].size(); ++k)
-      piece_cells_[m][piece_of_cell_[m][k]].push_back(k);
+    piece_of_face_[m] = pieces_of(faces_[m], &count);
+    piece_faces_[m].resize(count);
+    for (uint32_t k = 0; k < faces_[m].size(); ++k)
+      piece_faces_[m][piece_of_face_[m][k]].push_back(k);
   }
 }
 
 void FileBuilder::find_shared() {
-  // Only pieces of 2+ cells whose size occurs more than once can repeat.
+  // Only pieces of 2+ faces whose size occurs more than once can repeat.
   std::map<std::pair<size_t, size_t>, uint32_t> sizes;
   auto size_of = [&](uint32_t m, uint32_t p) {
-    return std::make_pair(piece_cells_[m][p].size(), file_.meshes[m].normals.empty() ? 0 : 1);
+    return std::make_pair(piece_faces_[m][p].size(), file_.meshes[m].normals.empty() ? 0 : 1);
   };
-  for (uint32_t m = 0; m < piece_cells_.size(); ++m)
-    for (uint32_t p = 0; p < piece_cells_[m].size(); ++p)
-      if (piece_cells_[m][p].size() >= 2) sizes[size_of(m, p)]++;
+  for (uint32_t m = 0; m < piece_faces_.size(); ++m)
+    for (uint32_t p = 0; p < piece_faces_[m].size(); ++p)
+      if (piece_faces_[m][p].size() >= 2) sizes[size_of(m, p)]++;
   std::vector<Piece> pieces;
-  for (uint32_t m = 0; m < piece_cells_.size(); ++m) {
-    for (uint32_t p = 0; p < piece_cells_[m].size(); ++p) {
+  for (uint32_t m = 0; m < piece_faces_.size(); ++m) {
+    for (uint32_t p = 0; p < piece_faces_[m].size(); ++p) {
       st_->pieces++;
-      if (piece_cells_[m][p].size() < 2 || sizes[size_of(m, p)] < 2) continue;
+      if (piece_faces_[m][p].size() < 2 || sizes[size_of(m, p)] < 2) continue;
       shared_index_[{m, p}] = static_cast<uint32_t>(shared_.size());
       shared_.push_back({m, p});
-      pieces.push_back(piece_from(cells_[m], file_.meshes[m], piece_cells_[m][p]));
+      pieces.push_back(piece_from(faces_[m], file_.meshes[m], piece_faces_[m][p]));
     }
   }
   copies_ = find_copies(pieces, o_.sharing);
@@ -325,8 +325,8 @@ Placed FileBuilder::shared_part(uint32_t s) {
   if (!shared_built_[orig]) {
     const PieceRef& r = shared_[orig];
     NodeId before = graph_.end_id();
-    MeshItems items(graph_, builder_, cells_[r.mesh], origin_, st_);
-    for (uint32_t k : piece_cells_[r.mesh][r.piece]) items.add_cell(k);
+    MeshItems items(graph_, builder_, faces_[r.mesh], origin_, st_);
+    for (uint32_t k : piece_faces_[r.mesh][r.piece]) items.add_face(k);
     shared_built_[orig] = build_hierarchy(builder_, items, o_.hierarchy);
     shared_nodes_[orig] = graph_.end_id() - before;
   }
@@ -341,14 +341,14 @@ Placed FileBuilder::shared_part(uint32_t s) {
 
 std::optional<Placed> FileBuilder::mesh_part(uint32_t m) {
   if (mesh_built_[m]) return *mesh_built_[m];
-  const Cells& c = cells_[m];
+  const FaceTable& c = faces_[m];
   MeshItems items(graph_, builder_, c, origin_, st_);
-  std::vector<char> placed(piece_cells_[m].size(), 0);
+  std::vector<char> placed(piece_faces_[m].size(), 0);
   for (uint32_t k = 0; k < c.size(); ++k) {
-    uint32_t p = piece_of_cell_[m][k];
+    uint32_t p = piece_of_face_[m][k];
     auto it = shared_index_.find({m, p});
     if (it == shared_index_.end()) {
-      items.add_cell(k);
+      items.add_face(k);
     } else if (!placed[p]) {
       placed[p] = 1;
       items.add_placed(shared_part(it->second));

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "base/paths.h"
 #include "scenes/mesh_gltf.h"
 #include "scenes/mesh_obj.h"
 
@@ -80,11 +81,6 @@ bool ends_with(const std::string& s, const std::string& tail) {
   return true;
 }
 
-std::string base_name(const std::string& path) {
-  size_t slash = path.rfind('/');
-  return slash == std::string::npos ? path : path.substr(slash + 1);
-}
-
 }  // namespace
 
 MeshFile read_mesh_file(const std::string& path) {
@@ -99,7 +95,7 @@ Part build_mesh_definition(const json& def, MeshContext& ctx, MeshStats* stats) 
   std::string file = text(def["file"], "file");
   if (file.empty()) bad("file", "is empty");
   MeshOptions o = options(def);
-  std::string path = file.front() == '/' ? file : ctx.base_dir + "/" + file;
+  std::string path = path_in(ctx.base_dir, file);
   try {
     MeshFile mesh = read_mesh_file(path);
     // The file's materials: all replaced by "material", each by "materials",
@@ -120,7 +116,7 @@ Part build_mesh_definition(const json& def, MeshContext& ctx, MeshStats* stats) 
       } else if (def.contains("materials") && def["materials"].contains(m.name)) {
         map.push_back(ctx.scene_material(text(def["materials"][m.name], "materials." + m.name)));
       } else {
-        map.push_back(ctx.add_material(base_name(file) + ":" + m.name, m));
+        map.push_back(ctx.add_material(base_of(file) + ":" + m.name, m));
       }
     }
     Placed p = build_mesh(ctx.graph, ctx.builder, mesh, map, fallback, o, stats, file);

@@ -9,14 +9,11 @@
 #include <set>
 #include <sstream>
 
+#include "base/paths.h"
+
 namespace boxwood {
 
 namespace {
-
-std::string folder_of(const std::string& path) {
-  size_t slash = path.rfind('/');
-  return slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
-}
 
 // A token for a message, cut short ('…' + at most 20 characters + '…').
 std::string quoted(std::string_view s) {
@@ -124,7 +121,7 @@ class ObjChecker {
     if (t.size() < 2) fail("mtllib needs a file name");
     for (size_t i = 1; i < t.size(); ++i) {
       std::string name(t[i]);
-      std::string full = name[0] == '/' ? name : folder_of(path_) + "/" + name;
+      std::string full = path_in(folder_of(path_), name);
       if (!std::ifstream(full)) fail(name + ": cannot open the material file");
     }
   }

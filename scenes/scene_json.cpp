@@ -7,6 +7,7 @@
 #include <set>
 #include <sstream>
 
+#include "base/paths.h"
 #include "core/graph_stats.h"
 #include "core/patch_expander.h"
 #include "core/tree_expander.h"
@@ -291,7 +292,7 @@ Part SceneReader::build(const json& def, const std::string& w) {
       std::string file = string(def["file"], w + ".file");
       auto patches = file == "builtin:teapot"
                          ? parse_bpt(kTeapotBpt, "builtin:teapot")
-                         : read_bpt_file(file.front() == '/' ? file : base_dir_ + "/" + file);
+                         : read_bpt_file(path_in(base_dir_, file));
       register_patch_expander();
       uint32_t m = material_of(def, w);
       std::vector<Placed> placed;
@@ -540,8 +541,7 @@ Scene load_scene_file(const std::string& path, GraphSink* sink) {
   std::stringstream ss;
   ss << in.rdbuf();
   if (in.bad()) throw SceneError(path + ": cannot read the scene file");
-  std::string dir = path.find('/') == std::string::npos ? "." : path.substr(0, path.rfind('/'));
-  return load_scene_text(ss.str(), path, dir, sink);
+  return load_scene_text(ss.str(), path, folder_of(path), sink);
 }
 
 }  // namespace boxwood

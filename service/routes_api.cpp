@@ -1,8 +1,9 @@
 #include "service/routes_api.h"
 
 #include "core/graph_stats.h"
-#include "service/http_util.h"
 #include "frontend/stats_json.h"
+#include "service/http_util.h"
+#include "store/counts_json.h"
 
 namespace boxwood {
 
@@ -53,7 +54,7 @@ json scene_json(const ServiceState& st, const ServedScene& s) {
   return {{"name", s.name},
           {"generation", sc.generation},
           {"views", views},
-          {"nodes", counts_json(sc.counts)},
+          {"nodes", counts_to_json(sc.counts)},
           {"bounds", {{"lo", vec_json(lo)}, {"hi", vec_json(hi)}}},
           {"background", vec_json(sc.background)},
           {"effects",
@@ -78,7 +79,7 @@ json stats(const ServiceState& st) {
     CacheCounters c = s->scene->nodes->cache_counters();
     json j = work_json(t);
     j["cache"] = cache_json(c);
-    j["nodes"] = counts_json(s->scene->counts);
+    j["nodes"] = counts_to_json(s->scene->counts);
     j["generation"] = s->scene->generation;
     scenes[s->name] = j;
     all.renders += t.renders;
@@ -97,7 +98,7 @@ json stats(const ServiceState& st) {
   json out = work_json(all);
   out["uptime_s"] = std::chrono::duration<double>(Clock::now() - st.started).count();
   out["cache"] = cache_json(cache);
-  out["nodes"] = counts_json(nodes);
+  out["nodes"] = counts_to_json(nodes);
   out["tile_cache"] = {{"hits", tc.hits},
                        {"misses", tc.misses},
                        {"coalesced", tc.coalesced},

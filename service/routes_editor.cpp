@@ -190,7 +190,7 @@ uint64_t edit(ServiceState& st, const httplib::Request& req, Fn&& fn) {
     throw HttpError(status, e.what());
   }
   st.scenes.publish(name,
-                    std::make_shared<const Scene>(open_source(served->source, served->options)));
+                    std::make_shared<const Scene>(open_source(served->source, served->cache)));
   return st.scenes.find(name)->scene->generation;
 }
 

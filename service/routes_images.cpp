@@ -48,7 +48,7 @@ Clock::time_point deadline_after(double seconds) {
 }
 
 // The scene held for reading until the answer is made (scene_guard.h).
-std::unique_ptr<SceneReader> read_scene(ServiceState& st, const std::string& name) {
+std::unique_ptr<ReadLockedScene> read_scene(ServiceState& st, const std::string& name) {
   auto r = st.scenes.read(name);
   if (!r) throw HttpError(404, "no scene '" + name + "'");
   return r;
@@ -121,10 +121,8 @@ void tile(ServiceState& st, const httplib::Request& req, httplib::Response& res)
   auto reader = read_scene(st, req.matches[1]);
   j.served = reader->served;
   const std::string view_name = req.matches[2];
-  const View* view = nullptr;
-  for (const View& v : j.served->scene->views)
-    if (v.name == view_name) view = &v;
-  if (!view) throw HttpError(404, "scene '" + j.served->name + "' has no view '" + view_name + "'");
+  const View* view = find_view(*j.served->scene, view_name);
+  if (!view) throw HttpError(404, no_such_view(*j.served->scene, view_name));
   j.view = *view;
   int64_t z = parse_index(req.matches[3], "z");
   int64_t x = parse_index(req.matches[4], "x");
@@ -154,11 +152,8 @@ void any_view(ServiceState& st, const httplib::Request& req, httplib::Response& 
   c.look = q.vec3("look");
   c.up = q.vec3("up");
   c.fov = q.number("fov");
-  if (!c.name.empty()) {
-    bool known = false;
-    for (const View& v : j.served->scene->views) known = known || v.name == c.name;
-    if (!known) throw HttpError(404, "scene '" + j.served->name + "' has no view '" + c.name + "'");
-  }
+  if (!c.name.empty() && !find_view(*j.served->scene, c.name))
+    throw HttpError(404, no_such_view(*j.served->scene, c.name));
   j.view = resolve_view(*j.served->scene, c);
   ImageRequest& r = j.request;
   r.width = q.integer("w", 1, lim.max_image_side).value_or(640);

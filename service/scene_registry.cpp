@@ -5,6 +5,7 @@
 #include <cctype>
 #include <stdexcept>
 
+#include "base/paths.h"
 #include "service/etag.h"
 
 namespace boxwood {
@@ -26,7 +27,7 @@ std::string default_name(const std::string& source) {
     base = base.substr(8);
     base = base.substr(0, base.find('?'));
   } else {
-    base = base.substr(base.rfind('/') == std::string::npos ? 0 : base.rfind('/') + 1);
+    base = base_of(base);
     if (size_t dot = base.rfind('.'); dot != std::string::npos && dot > 0) base.resize(dot);
   }
   for (char& c : base)
@@ -44,7 +45,7 @@ bool valid_scene_name(const std::string& name) {
   return true;
 }
 
-void SceneRegistry::add(const std::string& arg, const SourceOptions& options) {
+void SceneRegistry::add(const std::string& arg, const WorkingSetOptions& cache) {
   std::string name, source = arg;
   // NAME=SOURCE, where NAME is a plain word (builtin:city?size=8 is not one).
   if (size_t eq = arg.find('='); eq != std::string::npos) {
@@ -58,8 +59,8 @@ void SceneRegistry::add(const std::string& arg, const SourceOptions& options) {
   }
   auto served = std::make_shared<ServedScene>();
   served->source = source;
-  served->scene = std::make_shared<const Scene>(open_source(source, options));
-  served->options = options;
+  served->scene = std::make_shared<const Scene>(open_source(source, cache));
+  served->cache = cache;
   served->is_store =
       source.rfind("builtin:", 0) != 0 && (is_sqlite_file(source) || source.ends_with(".db"));
   served->guard = std::make_shared<SceneGuard>();
@@ -87,10 +88,10 @@ std::shared_ptr<const ServedScene> SceneRegistry::find(const std::string& name) 
   return it == scenes_.end() ? nullptr : it->second;
 }
 
-std::unique_ptr<SceneReader> SceneRegistry::read(const std::string& name) const {
+std::unique_ptr<ReadLockedScene> SceneRegistry::read(const std::string& name) const {
   auto first = find(name);
   if (!first) return nullptr;
-  auto r = std::make_unique<SceneReader>();
+  auto r = std::make_unique<ReadLockedScene>();
   r->guard = first->guard;
   r->lock = std::shared_lock<SceneGuard>(*r->guard);
   r->served = find(name);  // the snapshot no edit can replace while the lock is held

@@ -23,7 +23,7 @@ struct ServedScene {
   // ETag, so a changed file or a rebuilt renderer never matches an old tag.
   uint64_t fingerprint = 0;
   std::shared_ptr<const Scene> scene;
-  SourceOptions options;  // how it was opened, to open it again after an edit
+  WorkingSetOptions cache;  // how it was opened, to open it again after an edit
   bool is_store = false;  // a node store: the only kind the editor can change
   // Shared by every snapshot of the scene (service/scene_guard.h).
   std::shared_ptr<SceneGuard> guard;
@@ -31,7 +31,7 @@ struct ServedScene {
 
 // A scene held for reading: its guard held shared, then the snapshot taken,
 // so no edit can replace or rewrite it while this lives.
-struct SceneReader {
+struct ReadLockedScene {
   std::shared_ptr<SceneGuard> guard;
   std::shared_lock<SceneGuard> lock;
   std::shared_ptr<const ServedScene> served;
@@ -49,11 +49,11 @@ class SceneRegistry {
   // `arg` is SOURCE or NAME=SOURCE. Without a name, a builtin is named after
   // itself and a file after its stem; clashes get -2, -3, ... Throws what
   // open_source throws, or std::invalid_argument for a bad NAME.
-  void add(const std::string& arg, const SourceOptions& options);
+  void add(const std::string& arg, const WorkingSetOptions& cache);
 
   std::shared_ptr<const ServedScene> find(const std::string& name) const;
   // Null when there is no such scene. Blocks while the scene is being edited.
-  std::unique_ptr<SceneReader> read(const std::string& name) const;
+  std::unique_ptr<ReadLockedScene> read(const std::string& name) const;
   std::vector<std::shared_ptr<const ServedScene>> all() const;
 
   // Replaces the snapshot of scene `name` (after an edit).

@@ -2,6 +2,7 @@
 // one place, so the checks and the --help text agree.
 #pragma once
 #include <cstddef>
+#include <cstdint>
 
 namespace boxwood {
 
@@ -38,7 +39,7 @@ struct ServeLimits {
   int keep_alive_max = 100;
 
   // Caches.
-  double tile_cache_mb = 64;
+  uint64_t tile_cache_bytes = uint64_t{64} << 20;
 };
 
 }  // namespace boxwood

@@ -17,6 +17,7 @@ namespace boxwood {
 
 struct ServeOptions {
   ServeLimits limits;
+  WorkingSetOptions cache;  // every scene's working set
   int tile_spp = 1;        // samples per pixel of tiles
   double tile_lod_px = 0;  // resolution clipping of tiles (0: exact)
   std::string leaflet_dir = "/usr/share/javascript/leaflet";
@@ -27,7 +28,7 @@ struct ServiceState {
   ServiceState(SceneRegistry& registry, ServeOptions opts)
       : options(std::move(opts)),
         scenes(registry),
-        tiles(static_cast<size_t>(options.limits.tile_cache_mb * 1024 * 1024)),
+        tiles(static_cast<size_t>(options.limits.tile_cache_bytes)),
         gate(options.limits.max_renders, options.limits.max_queued) {}
 
   const ServeOptions options;

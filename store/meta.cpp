@@ -2,6 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "store/counts_json.h"
 #include "store/format.h"
 #include "store/record.h"
 #include "store/store_error.h"
@@ -106,28 +107,6 @@ std::vector<View> views_from(const json& a) {
   return vs;
 }
 
-json counts_json(const NodeCounts& c) {
-  return {{"stored", c.stored},
-          {"terminal_stored", c.terminal_stored},
-          {"terminal_instanced", c.terminal_instanced},
-          {"edges", c.edges},
-          {"bytes", c.bytes},
-          {"depth", c.depth},
-          {"merged", c.merged}};
-}
-
-NodeCounts counts_from(const json& j) {
-  NodeCounts c;
-  c.stored = j.at("stored").get<uint64_t>();
-  c.terminal_stored = j.at("terminal_stored").get<uint64_t>();
-  c.terminal_instanced = j.at("terminal_instanced").get<uint64_t>();
-  c.edges = j.at("edges").get<uint64_t>();
-  c.bytes = j.at("bytes").get<uint64_t>();
-  c.depth = j.at("depth").get<int>();
-  c.merged = j.at("merged").get<uint64_t>();
-  return c;
-}
-
 }  // namespace
 
 MetaRows meta_rows(const Scene& s, const Edge& root, const StoreLayout& layout) {
@@ -148,7 +127,7 @@ MetaRows meta_rows(const Scene& s, const Edge& root, const StoreLayout& layout) 
                       .dump()},
       {"background", vec(s.background).dump()},
       {"ambient", vec(s.ambient).dump()},
-      {"counts", counts_json(s.counts).dump()},
+      {"counts", counts_to_json(s.counts).dump()},
       {"generation", json(s.generation).dump()},
       {"cluster_target_bytes", json(layout.cluster_target_bytes).dump()},
       {"clusters", json(layout.clusters).dump()},
@@ -187,7 +166,7 @@ Scene scene_from_meta(const std::map<std::string, std::string>& rows, const std:
                  e.value("volumes", true)};
     s.background = vec(parsed("background"));
     s.ambient = vec(parsed("ambient"));
-    s.counts = counts_from(parsed("counts"));
+    s.counts = counts_from_json(parsed("counts"));
     s.generation = parsed("generation").get<uint64_t>();
     if (s.materials.empty()) throw StoreError(what + ": meta.materials is empty");
     if (s.views.empty()) throw StoreError(what + ": meta.views is empty");

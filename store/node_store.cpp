@@ -153,17 +153,16 @@ Block NodeStore::load(uint64_t cluster) {
   return b;
 }
 
-Scene open_store(const std::string& path, uint64_t budget_bytes, bool keep_expansions) {
+Scene open_store(const std::string& path, const WorkingSetOptions& cache) {
   // A store's deferred nodes name their expanders; nothing else registers them.
   register_patch_expander();
   register_tree_expander();
   register_vdb_expander();
   NodeStoreOptions o;
-  o.mmap = budget_bytes == 0;
+  o.mmap = cache.budget_bytes == 0;
   auto store = std::make_shared<NodeStore>(path, o);
   Scene s = store->scene();
-  s.nodes =
-      std::make_shared<WorkingSet>(store, WorkingSetOptions{budget_bytes, 16, keep_expansions});
+  s.nodes = std::make_shared<WorkingSet>(store, cache);
   return s;
 }
 

@@ -52,9 +52,8 @@ class NodeStore final : public BlockLoader {
   uint64_t file_bytes_ = 0;
 };
 
-// The scene in the store at `path`, its nodes behind a working set with this
-// budget (0: unlimited), keeping expansions or not (WorkingSetOptions).
-// Throws StoreError.
-Scene open_store(const std::string& path, uint64_t budget_bytes, bool keep_expansions = true);
+// The scene in the store at `path`, its nodes behind a working set with these
+// options. Throws StoreError.
+Scene open_store(const std::string& path, const WorkingSetOptions& cache);
 
 }  // namespace boxwood

@@ -1,4 +1,5 @@
 #include "store/working_set.h"
+#include "base/hash.h"
 
 #include <bit>
 #include <chrono>
@@ -14,23 +15,17 @@ namespace {
 // and its shared_ptr control block.
 constexpr uint64_t kBookkeepingBytes = 160;
 
-uint64_t mix(uint64_t z) {
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
-
 }  // namespace
 
 size_t WorkingSet::KeyHash::operator()(const Key& k) const {
   return static_cast<size_t>(
-      mix(k.value ^ (static_cast<uint64_t>(k.space) * 0x9E3779B97F4A7C15ull)));
+      mix64(k.value ^ (static_cast<uint64_t>(k.space) * kGoldenGamma)));
 }
 
 WorkingSet::WorkingSet(std::shared_ptr<BlockLoader> loader, WorkingSetOptions o)
     : loader_(std::move(loader)), budget_(o.budget_bytes), keep_expansions_(o.keep_expansions) {
-  size_t n = std::bit_ceil(static_cast<size_t>(std::max(o.shards, 1)));
-  for (size_t i = 0; i < n; ++i) shards_.push_back(std::make_unique<Shard>());
+  size_t n = std::bit_ceil(static_cast<size_t>(std::max(o.stripes, 1)));
+  for (size_t i = 0; i < n; ++i) stripes_.push_back(std::make_unique<Stripe>());
 }
 
 WorkingSet::WorkingSet(std::shared_ptr<NodeSource> nodes, WorkingSetOptions o)
@@ -47,21 +42,21 @@ uint64_t WorkingSet::block_bytes(const Block& b) {
   return bytes;
 }
 
-WorkingSet::Shard& WorkingSet::shard_of(const Key& k) {
-  return *shards_[KeyHash{}(k) & (shards_.size() - 1)];
+WorkingSet::Stripe& WorkingSet::stripe_of(const Key& k) {
+  return *stripes_[KeyHash{}(k) & (stripes_.size() - 1)];
 }
 
-void WorkingSet::touch(Shard& s, Entry& e) {
+void WorkingSet::touch(Stripe& s, Entry& e) {
   e.tick = clock_.fetch_add(1, std::memory_order_relaxed) + 1;
   if (s.lru.begin() != e.lru) s.lru.splice(s.lru.begin(), s.lru, e.lru);
 }
 
-// New references to a block are handed out only here, under its shard's lock:
+// New references to a block are handed out only here, under its stripe's lock:
 // so a block whose use_count() is 1 under that lock is held by nobody but the
 // cache, and stays so until the lock is released.
 template <class Load>
 std::shared_ptr<const Block> WorkingSet::fetch(Key key, Load&& load) {
-  Shard& s = shard_of(key);
+  Stripe& s = stripe_of(key);
   std::unique_lock lock(s.mutex);
   for (;;) {
     auto it = s.entries.find(key);
@@ -118,12 +113,12 @@ void WorkingSet::evict_to_budget() {
   if (budget_ == 0) return;
   std::vector<std::shared_ptr<const Block>> evicted;  // freed after the locks are released
   while (resident_.load() > budget_) {
-    // The least recently used block nobody holds, over all shards (one shard
-    // lock at a time): with one thread, exactly LRU whatever the shard count.
-    Shard* best = nullptr;
+    // The least recently used block nobody holds, over all stripes (one stripe
+    // lock at a time): with one thread, exactly LRU whatever the stripe count.
+    Stripe* best = nullptr;
     Key best_key{};
     uint64_t best_tick = ~uint64_t{0};
-    for (auto& sp : shards_) {
+    for (auto& sp : stripes_) {
       std::lock_guard lock(sp->mutex);
       for (auto it = sp->lru.rbegin(); it != sp->lru.rend(); ++it) {
         if ((*it)->block.use_count() > 1) continue;  // pinned: a render holds a node of it
@@ -187,7 +182,7 @@ NodePtr WorkingSet::expand(NodeId id, const Node& deferred) {
 
 CacheCounters WorkingSet::cache_counters() const {
   CacheCounters c;
-  for (const auto& sp : shards_) {
+  for (const auto& sp : stripes_) {
     std::lock_guard lock(sp->mutex);
     c.hits += sp->hits;
     c.misses += sp->misses;

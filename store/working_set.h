@@ -43,7 +43,7 @@ class BlockLoader {
 
 struct WorkingSetOptions {
   uint64_t budget_bytes = 0;  // 0: unlimited
-  int shards = 16;            // rounded up to a power of two
+  int stripes = 16;           // lock stripes, rounded up to a power of two
   // False throws every expansion away once its ray is done (each ray
   // subdivides again): the baseline that measures what keeping them is worth.
   bool keep_expansions = true;
@@ -85,7 +85,7 @@ class WorkingSet final : public NodeSource {
     uint64_t tick = 0;  // last use, on the cache's clock
     std::list<Entry*>::iterator lru;
   };
-  struct Shard {
+  struct Stripe {
     std::mutex mutex;
     std::condition_variable loaded;
     std::unordered_map<Key, Entry, KeyHash> entries;  // nodes stay put: Entry* are stable
@@ -94,17 +94,17 @@ class WorkingSet final : public NodeSource {
     uint64_t store_reads = 0, store_bytes = 0, expansions = 0;
   };
 
-  Shard& shard_of(const Key& k);
+  Stripe& stripe_of(const Key& k);
   template <class Load>
   std::shared_ptr<const Block> fetch(Key key, Load&& load);
-  void touch(Shard& s, Entry& e);
+  void touch(Stripe& s, Entry& e);
   void evict_to_budget();
 
   std::shared_ptr<BlockLoader> loader_;
   std::shared_ptr<NodeSource> nodes_;
   uint64_t budget_;
   bool keep_expansions_;
-  std::vector<std::unique_ptr<Shard>> shards_;
+  std::vector<std::unique_ptr<Stripe>> stripes_;
   std::atomic<uint64_t> clock_{0};
   std::atomic<uint64_t> resident_{0}, peak_{0};
   std::atomic<uint64_t> expand_ns_{0}, discarded_expansions_{0};

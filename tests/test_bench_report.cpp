@@ -12,6 +12,7 @@
 #include <sstream>
 #include <string>
 
+#include "base/atomic_file.h"
 #include "scenes/builtin.h"
 #include "bench/report/ladder.h"
 #include "bench/report/plot.h"
@@ -95,11 +96,11 @@ TEST(BenchTable, WritesMarkdownAndCsv) {
 
 TEST(BenchTable, WritesFilesAndRefusesMissingFolders) {
   std::string path = temp_path("table.csv");
-  write_text_file(path, "a,b\n");
+  write_file_atomically(path, "a,b\n");
   EXPECT_EQ(slurp(path), "a,b\n");
-  EXPECT_NO_THROW(check_output_path("--csv", path));
-  EXPECT_THROW(check_output_path("--csv", "/nonexistent-folder/x.csv"), std::invalid_argument);
-  EXPECT_THROW(write_text_file("/nonexistent-folder/x.csv", "x"), std::runtime_error);
+  EXPECT_NO_THROW(check_destination(path));
+  EXPECT_THROW(check_destination("/nonexistent-folder/x.csv"), std::invalid_argument);
+  EXPECT_THROW(write_file_atomically("/nonexistent-folder/x.csv", "x"), std::runtime_error);
   std::remove(path.c_str());
 }
 

@@ -57,8 +57,7 @@ TEST(Determinism, ShardsCombineToTheFullImage) {
   uint64_t primary = 0;
   for (int k = 0; k < shards; ++k) {
     RenderSettings rs = with_threads(2);
-    rs.shard = k;
-    rs.shards = shards;
+    rs.tiles = {k, shards};
     RenderResult part = render_city(rs);
     primary += part.counters.rays[0];
     for (int y = 0; y < kH; ++y)

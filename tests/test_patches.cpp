@@ -233,7 +233,7 @@ TEST(Patches, SameImageWhateverTheBudgetThreadsOrKeeping) {
   rs.height = 72;
   auto render_with = [&](uint64_t budget, int threads, bool keep, CacheCounters* cache) {
     Scene s = base;
-    s.nodes = std::make_shared<WorkingSet>(base.nodes, WorkingSetOptions{budget, 16, keep});
+    s.nodes = std::make_shared<WorkingSet>(base.nodes, WorkingSetOptions{.budget_bytes = budget, .keep_expansions = keep});
     rs.threads = threads;
     RenderResult r = render(s, view(s, "default"), rs);
     *cache = s.nodes->cache_counters();

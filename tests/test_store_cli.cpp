@@ -184,8 +184,16 @@ void kill_builds(const test::TempDir& d, const std::string& dest, bool had_old) 
   double took = timed({"build", spec, "-o", d.path("full.db")});
   const std::string complete = test::slurp(d.path("full.db"));  // builds are deterministic
   test::Rng rng(had_old ? 1 : 2);
-  int finished = 0;
+  int finished = 0, killed_while_writing = 0;
   const int runs = 8;
+  // A killed build leaves its temporary file beside the destination; the
+  // next build removes it (its process is gone), so at most one is there.
+  auto temporaries = [&] {
+    int n = 0;
+    for (const auto& e : test::fs::directory_iterator(d.dir()))
+      n += e.path().filename().string().rfind(".dest.db.tmp-", 0) == 0;
+    return n;
+  };
   for (int k = 0; k < runs; ++k) {
     pid_t pid = test::spawn_boxwood({"build", spec, "-o", dest}, d, "kill");
     // Spread over the build and a little past it.
@@ -193,9 +201,12 @@ void kill_builds(const test::TempDir& d, const std::string& dest, bool had_old) 
     std::this_thread::sleep_for(std::chrono::duration<double>(at));
     ::kill(pid, SIGKILL);
     test::CliRun r = test::wait_boxwood(pid, d, "kill");
+    int left = temporaries();
+    EXPECT_LE(left, 1) << "a build removes the temporaries killed builds left";
     if (r.exited) {
       ASSERT_EQ(r.code, 0) << r.err;
       ++finished;
+      EXPECT_EQ(left, 0);
       EXPECT_EQ(test::slurp(dest), complete);
       // Put the old state back for the next round.
       if (had_old)
@@ -204,6 +215,7 @@ void kill_builds(const test::TempDir& d, const std::string& dest, bool had_old) 
         test::fs::remove(dest);
       continue;
     }
+    killed_while_writing += left;
     // Killed between the rename and the exit, a build has finished all the same.
     bool replaced = test::fs::exists(dest) && (!had_old || test::slurp(dest) != old);
     if (replaced) {
@@ -215,15 +227,12 @@ void kill_builds(const test::TempDir& d, const std::string& dest, bool had_old) 
         test::fs::remove(dest);
     }
   }
-  // Killed builds leave their temporary files beside the destination: at
-  // least one kill must have come while a store was being written.
-  int temporaries = 0;
-  for (const auto& e : test::fs::directory_iterator(d.dir())) {
-    if (e.path().filename().string().rfind(".dest.db.tmp-", 0) != 0) continue;
-    ++temporaries;
-    test::fs::remove(e.path());
-  }
-  EXPECT_GT(temporaries, 0) << "no kill came while writing: the test proves nothing";
+  EXPECT_GT(killed_while_writing, 0) << "no kill came while writing: the test proves nothing";
+  // A build that completes leaves no temporary behind, its own or another's.
+  test::CliRun last = test::run_boxwood({"build", spec, "-o", dest}, d);
+  ASSERT_EQ(last.code, 0) << last.err;
+  EXPECT_EQ(temporaries(), 0);
+  if (had_old) std::ofstream(dest, std::ios::binary) << old;
   EXPECT_LT(finished, runs);
 }
 

@@ -52,7 +52,7 @@ test::fs::path* StoreRender::dir_ = nullptr;
 
 TEST_F(StoreRender, MetaHoldsTheWholeSceneDescription) {
   Scene mem = load_builtin("city");
-  Scene st = open_store(city(), 0);
+  Scene st = open_store(city(), {.budget_bytes = 0});
   EXPECT_EQ(st.name, mem.name);
   ASSERT_EQ(st.materials.size(), mem.materials.size());
   for (size_t i = 0; i < st.materials.size(); ++i) {
@@ -80,7 +80,7 @@ TEST_F(StoreRender, MetaHoldsTheWholeSceneDescription) {
 TEST_F(StoreRender, StreamedCountsMatchTheInMemoryCounts) {
   for (const char* spec : {"city", "city?unique=1&size=1"}) {
     Scene mem = load_builtin(spec);
-    Scene st = open_store(std::string(spec) == "city" ? city() : unique(), 0);
+    Scene st = open_store(std::string(spec) == "city" ? city() : unique(), {.budget_bytes = 0});
     EXPECT_EQ(st.counts.stored, mem.counts.stored) << spec;
     EXPECT_EQ(st.counts.terminal_stored, mem.counts.terminal_stored) << spec;
     EXPECT_EQ(st.counts.terminal_instanced, mem.counts.terminal_instanced) << spec;
@@ -96,7 +96,7 @@ TEST_F(StoreRender, TheCityIsBitIdenticalAtEveryBudget) {
   for (const char* view : {"default", "street"}) {
     Image want = render_view(mem, view).image;
     for (uint64_t budget : {1 * kMB, 16 * kMB, uint64_t{0}}) {
-      Scene st = open_store(city(), budget);
+      Scene st = open_store(city(), {.budget_bytes = budget});
       EXPECT_TRUE(test::same_pixels(render_view(st, view).image, want))
           << view << " with a budget of " << budget << " bytes";
     }
@@ -106,12 +106,12 @@ TEST_F(StoreRender, TheCityIsBitIdenticalAtEveryBudget) {
 TEST_F(StoreRender, AWorkingSetThatDoesNotFitStillRendersTheSameImage) {
   Scene mem = load_builtin("city?unique=1&size=1");
   Image want = render_view(mem, "overview").image;
-  Scene whole = open_store(unique(), 0);
+  Scene whole = open_store(unique(), {.budget_bytes = 0});
   EXPECT_TRUE(test::same_pixels(render_view(whole, "overview").image, want));
   uint64_t working_set = whole.nodes->cache_counters().peak_bytes;
   ASSERT_GT(working_set, 4 * kMB) << "the view should need more than the budgets below";
   for (uint64_t budget : {1 * kMB, 256 * uint64_t{1024}}) {
-    Scene st = open_store(unique(), budget);
+    Scene st = open_store(unique(), {.budget_bytes = budget});
     EXPECT_TRUE(test::same_pixels(render_view(st, "overview").image, want)) << budget;
     CacheCounters c = st.nodes->cache_counters();
     EXPECT_GT(c.evictions, 0u) << budget;
@@ -120,7 +120,7 @@ TEST_F(StoreRender, AWorkingSetThatDoesNotFitStillRendersTheSameImage) {
 }
 
 TEST_F(StoreRender, ASecondRenderWithABudgetThatHoldsItMissesNothing) {
-  Scene st = open_store(unique(), 64 * kMB);
+  Scene st = open_store(unique(), {.budget_bytes = 64 * kMB});
   render_view(st, "default");
   CacheCounters first = st.nodes->cache_counters();
   ASSERT_GT(first.misses, 0u);
@@ -134,7 +134,7 @@ TEST_F(StoreRender, ASecondRenderWithABudgetThatHoldsItMissesNothing) {
 }
 
 TEST_F(StoreRender, FarBelowTheWorkingSetItCompletesEvictingAndSaysSo) {
-  Scene st = open_store(unique(), 32 * 1024);
+  Scene st = open_store(unique(), {.budget_bytes = 32 * 1024});
   Image first = render_view(st, "default").image;
   CacheCounters a = st.nodes->cache_counters();
   Image second = render_view(st, "default").image;
@@ -147,7 +147,7 @@ TEST_F(StoreRender, FarBelowTheWorkingSetItCompletesEvictingAndSaysSo) {
 }
 
 TEST_F(StoreRender, OnlyPiercedClustersAreRead) {
-  Scene st = open_store(unique(), 0);
+  Scene st = open_store(unique(), {.budget_bytes = 0});
   NodeStore meta(unique(), {});
   render_view(st, "street", 32, 24);
   CacheCounters c = st.nodes->cache_counters();

@@ -27,7 +27,7 @@ struct Rendered {
 
 Rendered render_vdb(const Scene& base, uint64_t budget, int threads) {
   Scene s = base;
-  s.nodes = std::make_shared<WorkingSet>(base.nodes, WorkingSetOptions{budget, 16, true});
+  s.nodes = std::make_shared<WorkingSet>(base.nodes, WorkingSetOptions{.budget_bytes = budget});
   RenderSettings rs;
   rs.width = 80;
   rs.height = 60;
@@ -70,7 +70,7 @@ TEST(Vdb, ExpandsOnlyPiercedLeaves) {
   View narrow = s.views.at(0);
   narrow.fov = 3;
   Scene w = s;
-  w.nodes = std::make_shared<WorkingSet>(s.nodes, WorkingSetOptions{0, 16, true});
+  w.nodes = std::make_shared<WorkingSet>(s.nodes, WorkingSetOptions{});
   RenderSettings rs;
   rs.width = 16;
   rs.height = 12;

@@ -92,7 +92,7 @@ Agreement compare(const std::string& accuracy, const Affine& index_to_world) {
   std::string text = R"({"definitions": {"g": {"type": "vdb", "file": ")" + file +
                      R"(", "accuracy": ")" + accuracy + R"("}}, "root": [{"ref": "g"}]})";
   Scene s = load_scene_text(text, "test", dir.string());
-  s.nodes = std::make_shared<WorkingSet>(s.nodes, WorkingSetOptions{0, 16, true});
+  s.nodes = std::make_shared<WorkingSet>(s.nodes, WorkingSetOptions{});
   fs::remove_all(dir);
 
   // The intersector on the same tree, voxel size 1: its world is our index space.

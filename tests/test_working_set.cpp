@@ -70,12 +70,12 @@ std::vector<uint64_t> scripted_blocks(uint64_t seed, int n) {
 class LruAgainstModel : public ::testing::TestWithParam<std::tuple<int, double>> {};
 
 TEST_P(LruAgainstModel, CountsMatchTheModel) {
-  auto [shards, fraction] = GetParam();
+  auto [stripes, fraction] = GetParam();
   uint64_t all = 0;
   for (uint64_t b = 1; b <= 60; ++b) all += bytes_of(b);
   uint64_t budget = static_cast<uint64_t>(fraction * static_cast<double>(all));
   auto loader = std::make_shared<FakeLoader>();
-  WorkingSet ws(loader, {budget, shards});
+  WorkingSet ws(loader, {.budget_bytes = budget, .stripes = stripes});
   LruModel model(budget);
   test::Rng slots(5);
   for (uint64_t b : scripted_blocks(17, 4000)) {

@@ -94,7 +94,7 @@ TEST(WorkingSetConcurrent, ThreadsTracingOneStoreUnderASmallBudget) {
   // The shared city in 1 KiB clusters, under a budget of a few of them.
   test::build_builtin("city", d.path("c.db"), {1 << 10});
   Scene mem = load_builtin("city");
-  Scene st = open_store(d.path("c.db"), 24 << 10);
+  Scene st = open_store(d.path("c.db"), {.budget_bytes = 24 << 10});
   const View& view = mem.views[0];
   const int w = 48, h = 36, threads = 4;
   std::vector<Hit> want(static_cast<size_t>(w * h));

@@ -1,5 +1,7 @@
 #include "bench/report/plot.h"
 
+#include "base/atomic_file.h"
+
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -95,18 +97,17 @@ void write_plot(const Table& table, const PlotSpec& spec, const std::string& png
   require_gnuplot();
   // gnuplot reads the script from a file, not a pipe: an early exit of
   // gnuplot then cannot kill us with SIGPIPE.
-  std::string tmp = png_path + ".tmp.png", script = png_path + ".tmp.gp";
-  write_text_file(script, gnuplot_script(table, spec, tmp));
-  char* argv[] = {const_cast<char*>("gnuplot"), script.data(), nullptr};
+  AtomicFile png(png_path);
+  AtomicFile script(png_path + ".gp");  // never committed: removed when done
+  script.write(gnuplot_script(table, spec, png.temp_path()));
+  std::string script_path = script.temp_path();
+  char* argv[] = {const_cast<char*>("gnuplot"), script_path.data(), nullptr};
   pid_t pid = 0;
   int status = 0;
   bool ok = ::posix_spawnp(&pid, "gnuplot", nullptr, nullptr, argv, environ) == 0 &&
             ::waitpid(pid, &status, 0) == pid && WIFEXITED(status) && WEXITSTATUS(status) == 0;
-  std::remove(script.c_str());
-  if (!ok || std::rename(tmp.c_str(), png_path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error(png_path + ": gnuplot failed to draw the plot");
-  }
+  if (!ok) throw std::runtime_error(png_path + ": gnuplot failed to draw the plot");
+  png.commit();
 }
 
 }  // namespace boxwood

@@ -62,28 +62,4 @@ std::string csv(const Table& t) {
   return out;
 }
 
-void write_text_file(const std::string& path, const std::string& text) {
-  std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out << text;
-    if (!out.flush()) {
-      std::remove(tmp.c_str());
-      throw std::runtime_error(path + ": cannot write the file");
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error(path + ": cannot write the file");
-  }
-}
-
-void check_output_path(const std::string& flag, const std::string& path) {
-  size_t slash = path.rfind('/');
-  std::string dir = slash == std::string::npos ? "." : path.substr(0, slash == 0 ? 1 : slash);
-  if (path.empty() || path.back() == '/' || ::access(dir.c_str(), W_OK) != 0)
-    throw std::invalid_argument(flag + ": cannot write '" + path +
-                                "' (its folder does not exist or is not writable)");
-}
-
 }  // namespace boxwood

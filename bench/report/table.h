@@ -26,12 +26,4 @@ struct Table {
 std::string markdown(const Table& t);
 std::string csv(const Table& t);
 
-// Writes atomically (a temporary file beside `path`, then a rename). Throws
-// std::runtime_error naming the path on failure.
-void write_text_file(const std::string& path, const std::string& text);
-
-// Throws std::invalid_argument when the folder `path` would be written in does
-// not exist or is not writable: checked before a long benchmark, not after.
-void check_output_path(const std::string& flag, const std::string& path);
-
 }  // namespace boxwood
