@@ -1,14 +1,49 @@
-# One test binary; every tests/test_*.cpp is part of it. Tests that run the CLI
-# find it through BOXWOOD_BIN, and scene files through BOXWOOD_SOURCE_DIR.
+# Three test binaries, one per folder, each a tier with its ctest label:
+#   unit/     the kernel in-process (core, scenes, store, frontend, bench
+#             reports): no HTTP, no OpenImageIO; `ctest -L unit`
+#   service/  the tile service's and image files' pieces in-process; `-L service`
+#   process/  tests that start the boxwood binary (or a peer such as
+#             vdb_render); `-L process`
+# On top, `concurrent` marks the tests of the concurrent parts (threads, the
+# working set, the store, the service: what the ThreadSanitizer run selects)
+# and `slow` those of more than about two seconds. Tests that run the CLI find
+# it through BOXWOOD_BIN, and scene files through BOXWOOD_SOURCE_DIR.
 include(GoogleTest)
-file(GLOB TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
-add_executable(boxwood_tests ${TEST_SOURCES})
-boxwood_target(boxwood_tests)
-target_link_libraries(boxwood_tests PRIVATE boxwood_frontend boxwood_imageio boxwood_service boxwood_bench_report GTest::gtest_main GTest::gmock)
-# Only test_vdb_openvdb.cpp includes OpenVDB (to compare with its ray intersector).
-target_link_libraries(boxwood_tests PRIVATE OpenVDB::openvdb)
-target_compile_definitions(boxwood_tests PRIVATE
-  BOXWOOD_BIN="$<TARGET_FILE:boxwood>"
-  BOXWOOD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(boxwood_tests boxwood)
-gtest_discover_tests(boxwood_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
+function(boxwood_test_binary name folder label)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/test_*.cpp)
+  add_executable(${name} ${sources})
+  boxwood_target(${name})
+  target_link_libraries(${name} PRIVATE GTest::gtest_main GTest::gmock ${ARGN})
+  target_compile_definitions(${name} PRIVATE
+    BOXWOOD_BIN="$<TARGET_FILE:boxwood>"
+    BOXWOOD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS ${label})
+endfunction()
+
+boxwood_test_binary(boxwood_unit_tests unit unit boxwood_frontend boxwood_bench_report)
+boxwood_test_binary(boxwood_service_tests service service boxwood_service boxwood_imageio)
+boxwood_test_binary(boxwood_process_tests process process boxwood_service boxwood_imageio
+  boxwood_store)
+add_dependencies(boxwood_process_tests boxwood)
+# test_vdb_openvdb.cpp compares with OpenVDB's own intersector and vdb_render.
+target_link_libraries(boxwood_process_tests PRIVATE OpenVDB::openvdb)
+
+# The extra labels, by test name, applied when ctest reads the discovered tests.
+set(CONCURRENT "(^|/)(Determinism|WorkingSet|WorkingSetConcurrent|Lru[A-Za-z]*|StoreRender|StoreRoundTrip|Store[A-Za-z]*|Patches|Vdb[A-Za-z]*|TileCache|RenderGate|TileMath|Etag|Serve[A-Za-z]*)[./]")
+set(SLOW "(ServeIdentity[.]Tiles|ServeViewer[.]|StoreCli[.]AKilledBuild|ServeHttp[.]RawProtocolAbuse|StoreRoundTrip[.]|VdbFog[.]MediumAbsorbs|MeshObj[.]LargeFile)")
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/labels.cmake "
+foreach(tier unit service process)
+  foreach(t IN LISTS boxwood_\${tier}_tests_TESTS)
+    set(labels \${tier})
+    if(t MATCHES \"${CONCURRENT}\")
+      list(APPEND labels concurrent)
+    endif()
+    if(t MATCHES \"${SLOW}\")
+      list(APPEND labels slow)
+    endif()
+    set_tests_properties(\"\${t}\" PROPERTIES LABELS \"\${labels}\")
+  endforeach()
+endforeach()
+")
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/labels.cmake)

@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
-# The sanitizer passes our standards ask for before an issue touching memory or
-# threads is resolved: ASan+UBSan over the whole suite, TSan over the tests of
-# the concurrent parts (rendering threads, the working set, the store, the tile
-# service). Not part of tools/test.sh: each pass is a full build (~10 min on
-# 2 cores) and runs several times slower than the plain suite.
+# The sanitizer passes: ASan+UBSan over the whole suite, TSan over the tests of
+# the concurrent parts (ctest label `concurrent`: rendering threads, the working
+# set, the store, the tile service). Each is a build of its own (build-asan,
+# build-tsan) with assertions on, so the debug checks of the code's invariants
+# run too. .ci/run runs the address pass; both before resolving anything that
+# touches memory or threads.
 #   bash tools/sanitize.sh            # both
 #   bash tools/sanitize.sh address    # or: thread
 set -euo pipefail
@@ -11,18 +12,19 @@ cd "$(dirname "$0")/.."
 which=${1:-all}
 jobs=${JOBS:-2}
 
+configure() {  # DIR SANITIZERS
+  cmake -S . -B "$1" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g" -DBOXWOOD_SANITIZE="$2" >/dev/null
+  ninja -C "$1" -j"$jobs"
+}
+
 if [ "$which" = all ] || [ "$which" = address ]; then
-  cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-    -DBOXWOOD_SANITIZE=address,undefined >/dev/null
-  ninja -C build-asan -j"$jobs"
+  configure build-asan address,undefined
   UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ASAN_OPTIONS=detect_leaks=1 \
     ctest --test-dir build-asan -j"$jobs" --timeout 900 --output-on-failure
 fi
 if [ "$which" = all ] || [ "$which" = thread ]; then
-  cmake -S . -B build-tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-    -DBOXWOOD_SANITIZE=thread >/dev/null
-  ninja -C build-tsan -j"$jobs"
+  configure build-tsan thread
   TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$PWD/tools/tsan.supp" \
-    ctest --test-dir build-tsan -j"$jobs" --timeout 900 --output-on-failure \
-    -R 'Serve|WorkingSet|Determinism|Store|Patches|Etag|TileMath|Lru|Vdb'
+    ctest --test-dir build-tsan -j"$jobs" --timeout 900 --output-on-failure -L concurrent
 fi

@@ -7,7 +7,7 @@
 #include <cstring>
 
 #include "core/gather.h"
-#include "support.h"
+#include "tests/support.h"
 
 namespace boxwood {
 namespace {

@@ -7,6 +7,8 @@
 #include <nlohmann/json.hpp>
 
 #include "core/trace.h"
+#include "scenes/scene_json.h"
+#include "store/counts_json.h"
 #include "tests/mesh_support.h"
 
 namespace boxwood {
@@ -49,15 +51,9 @@ TriMesh copies_of(const TriMesh& m, int copies, bool scale, uint64_t seed,
   return out;
 }
 
-nlohmann::json info(const std::string& scene_path) {
-  std::string cmd = std::string(BOXWOOD_BIN) + " info --json " + scene_path + " 2>&1";
-  FILE* p = ::popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-  EXPECT_EQ(::pclose(p), 0) << out;
-  return nlohmann::json::parse(out);
+// What `boxwood info --json` prints as "nodes".
+nlohmann::json info_nodes(const std::string& scene_path) {
+  return counts_to_json(load_scene_file(scene_path).counts);
 }
 
 TEST(MeshShare, ManyTurnedAndMovedCopiesInOneObjAreStoredOnce) {
@@ -70,7 +66,7 @@ TEST(MeshShare, ManyTurnedAndMovedCopiesInOneObjAreStoredOnce) {
   write_file("copies.obj", test::obj_text(both));
   std::string scene = write_file("copies.json", R"({"definitions": {"m": {"type": "mesh",
       "file": "copies.obj"}}, "root": [{"ref": "m"}]})");
-  nlohmann::json nodes = info(scene)["nodes"];
+  nlohmann::json nodes = info_nodes(scene);
   EXPECT_EQ(nodes["terminal_stored"], 80 + 12);  // each object once
   EXPECT_EQ(nodes["terminal_instanced"], 40 * 80 + 30 * 12);
   EXPECT_GT(nodes["merged"].get<int>(), 39 * 80 + 29 * 12);  // their terminals and more

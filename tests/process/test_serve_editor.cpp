@@ -10,7 +10,7 @@
 #include <regex>
 #include <thread>
 
-#include "serve_process.h"
+#include "tests/serve_process.h"
 
 namespace boxwood {
 namespace {

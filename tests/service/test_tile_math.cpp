@@ -11,7 +11,7 @@
 #include "service/render_gate.h"
 #include "service/tile_cache.h"
 #include "service/tile_math.h"
-#include "support.h"
+#include "tests/support.h"
 
 namespace boxwood {
 namespace {

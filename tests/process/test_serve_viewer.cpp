@@ -12,7 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
-#include "serve_process.h"
+#include "tests/serve_process.h"
 #include "imageio/image_io.h"
 
 namespace boxwood {

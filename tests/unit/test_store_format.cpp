@@ -11,7 +11,7 @@
 #include "store/format.h"
 #include "store/record.h"
 #include "store/store_error.h"
-#include "support.h"
+#include "tests/support.h"
 
 namespace boxwood {
 namespace {

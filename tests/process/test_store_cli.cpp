@@ -13,8 +13,8 @@
 #include "store/format.h"
 #include "store/node_store.h"
 #include "store/sqlite_db.h"
-#include "store_support.h"
-#include "support.h"
+#include "tests/store_support.h"
+#include "tests/support.h"
 
 namespace boxwood {
 namespace {

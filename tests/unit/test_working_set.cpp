@@ -6,10 +6,10 @@
 #include <map>
 
 #include "core/expander.h"
-#include "fake_loader.h"
+#include "tests/fake_loader.h"
 #include "store/store_error.h"
 #include "store/working_set.h"
-#include "support.h"
+#include "tests/support.h"
 
 namespace boxwood {
 namespace {

@@ -9,7 +9,7 @@
 #include "core/render.h"
 #include "frontend/source.h"
 #include "store/node_store.h"
-#include "store_support.h"
+#include "tests/store_support.h"
 
 namespace boxwood {
 namespace {

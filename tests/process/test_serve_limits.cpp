@@ -7,7 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
-#include "serve_process.h"
+#include "tests/serve_process.h"
 
 namespace boxwood {
 namespace {

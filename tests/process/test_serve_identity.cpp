@@ -6,7 +6,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "serve_process.h"
+#include "tests/serve_process.h"
 #include "imageio/image_io.h"
 
 namespace boxwood {

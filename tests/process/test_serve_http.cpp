@@ -10,7 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <regex>
 
-#include "serve_process.h"
+#include "tests/serve_process.h"
 #include "imageio/image_io.h"
 
 namespace boxwood {

@@ -6,10 +6,10 @@
 #include <thread>
 
 #include "core/trace.h"
-#include "fake_loader.h"
+#include "tests/fake_loader.h"
 #include "store/node_store.h"
-#include "store_support.h"
-#include "support.h"
+#include "tests/store_support.h"
+#include "tests/support.h"
 
 namespace boxwood {
 namespace {
