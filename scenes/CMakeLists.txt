@@ -1,14 +1,20 @@
+# The scene format and what it builds: the reader and its table of definition
+# types (each type's reader beside its generator), the built-in scenes, the
+# city and the .bpt patches, mesh import and OpenVDB import.
+
 # builtin:teapot needs no file: the patch data is compiled in.
 file(READ ${CMAKE_CURRENT_SOURCE_DIR}/teapot.bpt TEAPOT_BPT)
 configure_file(teapot_data.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/teapot_data.cpp @ONLY)
 
-add_library(boxwood_scenes scene_json.cpp city.cpp builtin.cpp bpt.cpp
+add_library(boxwood_scenes
+  scene_json.cpp scene_reader.cpp definition_types.cpp shape_definitions.cpp builtin.cpp
+  city.cpp bpt.cpp bezier_definition.cpp tree_definition.cpp vdb_definition.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/teapot_data.cpp)
 boxwood_target(boxwood_scenes)
 target_link_libraries(boxwood_scenes PUBLIC boxwood_core nlohmann_json::nlohmann_json)
 
-# Mesh import (issue 7): OBJ through tinyobjloader (its double-precision
-# build), glTF through tinygltf, whose header needs stb_image from libstb-dev.
+# Mesh import: OBJ through tinyobjloader (its double-precision build), glTF
+# through tinygltf, whose header needs stb_image from libstb-dev.
 find_package(tinyobjloader CONFIG REQUIRED)
 find_package(TinyGLTF CONFIG REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
@@ -18,6 +24,7 @@ target_sources(boxwood_scenes PRIVATE mesh.cpp mesh_obj.cpp mesh_gltf.cpp
 target_link_libraries(boxwood_scenes PRIVATE tinyobjloader::tinyobjloader_double TinyGLTF::TinyGLTF
   PkgConfig::STB)
 
-# OpenVDB grids (issue 5): only vdb_import.cpp includes OpenVDB's headers.
+# OpenVDB grids: only vdb_import.cpp includes OpenVDB's headers (they cost
+# tens of seconds to compile).
 target_sources(boxwood_scenes PRIVATE vdb_import.cpp)
 target_link_libraries(boxwood_scenes PRIVATE OpenVDB::openvdb)

@@ -1,11 +1,13 @@
 #include "scenes/city.h"
-#include "base/hash.h"
 
 #include <array>
 #include <cmath>
 #include <functional>
 #include <map>
 #include <numbers>
+
+#include "base/hash.h"
+#include "scenes/definition_types.h"
 
 namespace boxwood {
 
@@ -363,5 +365,18 @@ class CityBuilder {
 }  // namespace
 
 Part build_city(GeneratorContext& ctx, const CityOptions& o) { return CityBuilder(ctx, o).city(); }
+
+// The scene format's "city" definition: {"type": "city", "size", "seed", "unique"}.
+Part read_city(SceneReader& r, const Json& def, const std::string& w) {
+  r.only_keys(def, w, {"type", "size", "seed", "unique"});
+  CityOptions o;
+  o.size = r.integer_or(def, "size", 0, 0, 12, w);
+  o.seed = static_cast<uint32_t>(r.number_or(def, "seed", o.seed, w));
+  o.unique = r.boolean_or(def, "unique", o.unique, w);
+  GeneratorContext ctx{r.builder(), [&r](const std::string& name, const Material& m) {
+                         return r.generated_material(name, m);
+                       }};
+  return build_city(ctx, o);
+}
 
 }  // namespace boxwood
