@@ -37,7 +37,7 @@ find_package(nlohmann_json CONFIG REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(SQLite3 REQUIRED)
 find_package(GTest CONFIG REQUIRED)
-# OpenVDB (issue 5) ships its find module in a multiarch folder; it wants TBB
+# OpenVDB ships its find module in a multiarch folder; it wants TBB
 # found first (above).
 list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
 find_package(OpenVDB REQUIRED)

@@ -17,7 +17,7 @@ else()
   message(STATUS "Google Benchmark not found: bench/boxwood_micro is not built")
 endif()
 
-# The race against Embree (issue 7): a benchmark-only dependency, so the rest
+# The race against Embree: a benchmark-only dependency, so the rest
 # of the build does not need it. Run by bench/run_mesh_race.sh.
 find_package(embree 3 CONFIG QUIET)
 if(embree_FOUND)
@@ -28,7 +28,7 @@ else()
   message(STATUS "Embree 3 not found: bench/boxwood_mesh_race is not built")
 endif()
 
-# Level-set error against time (issue 5), run by bench/run_vdb.sh.
+# Level-set error against time, run by bench/run_vdb.sh.
 add_executable(boxwood_vdb_accuracy vdb_accuracy.cpp)
 boxwood_target(boxwood_vdb_accuracy)
 target_link_libraries(boxwood_vdb_accuracy PRIVATE boxwood_scenes boxwood_store CLI11::CLI11)

@@ -10,7 +10,7 @@
 int main(int argc, char** argv) {
   // One malloc arena: the blocks one thread's evictions free are then reused by
   // another's loads, so resident memory follows the working-set budget instead
-  // of growing an arena per thread (docs/BENCHMARKS.md, issue 3).
+  // of growing an arena per thread (docs/BENCHMARKS.md).
   mallopt(M_ARENA_MAX, 1);
   CLI::App app{"Boxwood: a streaming, out-of-core renderer of box hierarchies"};
   app.require_subcommand(1);

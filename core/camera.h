@@ -1,4 +1,4 @@
-// The pinhole camera of DESIGN.md, in double precision. The image may be a
+// The pinhole camera (docs/CLI.md, "The camera"), in double precision. The image may be a
 // window of a larger virtual image (a tile of a deep-zoom pyramid): pixel (i, j)
 // of the window is pixel (offset_x + i, offset_y + j) of the full image.
 #pragma once

@@ -1,4 +1,4 @@
-// The stats JSON of `render --stats` and /api/stats (DESIGN.md).
+// The stats JSON of `render --stats` and /api/stats (docs/CLI.md).
 #pragma once
 #include <nlohmann/json.hpp>
 

@@ -1,4 +1,4 @@
-// OpenVDB grids as box hierarchies (issue 5). vdb_import.cpp is the one
+// OpenVDB grids as box hierarchies. vdb_import.cpp is the one
 // translation unit that includes OpenVDB's headers; this header is plain.
 #pragma once
 #include <string>

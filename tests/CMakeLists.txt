@@ -47,3 +47,7 @@ foreach(tier unit service process)
 endforeach()
 ")
 set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/labels.cmake)
+
+# The dependency rule between the rooms (docs/ARCHITECTURE.md).
+add_test(NAME Layout.IncludesFollowTheRule COMMAND bash ${PROJECT_SOURCE_DIR}/tools/check_layout.sh)
+set_tests_properties(Layout.IncludesFollowTheRule PROPERTIES LABELS unit)

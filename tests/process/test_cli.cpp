@@ -1,6 +1,6 @@
 // The real `boxwood` binary: bad input of every kind gives a non-zero exit
 // and one clear line on stderr, never a crash; good renders write images that
-// read back; `info` and `render --stats` report what DESIGN.md promises.
+// read back; `info` and `render --stats` report what docs/CLI.md promises.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <sys/wait.h>

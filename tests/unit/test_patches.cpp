@@ -1,4 +1,4 @@
-// Bicubic patches expanded lazily (issue 4): agreement with a dense
+// Bicubic patches expanded lazily: agreement with a dense
 // tessellation of the same patches, no cracks at seams, expansions only where
 // rays pierce, and clear errors for malformed .bpt files.
 #include <gtest/gtest.h>
