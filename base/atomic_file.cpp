@@ -61,8 +61,9 @@ void remove_orphans(const std::string& folder, const std::string& prefix) {
 void check_destination(const std::string& dest) {
   std::string folder = folder_of(dest);
   if (dest.empty() || dest.back() == '/' || ::access(folder.c_str(), W_OK) != 0)
-    throw std::invalid_argument(dest + ": cannot be written (its folder does not exist or is "
-                                       "not writable)");
+    throw std::invalid_argument(dest +
+                                ": cannot be written (its folder does not exist or is "
+                                "not writable)");
 }
 
 AtomicFile::AtomicFile(std::string dest) : dest_(std::move(dest)) {

@@ -8,8 +8,8 @@
 
 #include "base/atomic_file.h"
 #include "bench/report/reports.h"
-#include "frontend/parse_values.h"
 #include "cmd/commands.h"
+#include "frontend/parse_values.h"
 #include "frontend/render_request.h"
 #include "frontend/source.h"
 

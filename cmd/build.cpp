@@ -27,8 +27,8 @@ int run_build(const BuildArgs& a) {
   StoreWriteOptions o;
   o.cluster_target_bytes = static_cast<uint64_t>(a.cluster_kb * 1024);
   auto start = std::chrono::steady_clock::now();
-  BuildResult r =
-      build_store(a.output, [&](GraphSink& sink) { return load_scene_source(a.source, &sink); }, o);
+  BuildResult r = build_store(
+      a.output, [&](GraphSink& sink) { return load_scene_source(a.source, &sink); }, o);
   double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::printf("wrote %s: %llu nodes in %llu clusters, %.1f MB, %llu terminals instanced, %.2f s\n",
               a.output.c_str(), static_cast<unsigned long long>(r.layout.nodes),

@@ -1,8 +1,8 @@
 #include <cstdio>
 #include <memory>
 
-#include "core/graph_stats.h"
 #include "cmd/commands.h"
+#include "core/graph_stats.h"
 #include "frontend/source.h"
 #include "frontend/stats_json.h"
 #include "store/counts_json.h"

@@ -6,14 +6,14 @@
 #include <memory>
 #include <stdexcept>
 
-#include "core/render.h"
 #include "base/atomic_file.h"
-#include "frontend/parse_values.h"
 #include "cmd/commands.h"
-#include "imageio/image_io.h"
+#include "core/render.h"
+#include "frontend/parse_values.h"
 #include "frontend/render_request.h"
 #include "frontend/source.h"
 #include "frontend/stats_json.h"
+#include "imageio/image_io.h"
 
 namespace boxwood {
 
@@ -112,11 +112,7 @@ int run_render(const RenderArgs& a) {
   if (::isatty(STDERR_FILENO)) s.progress = progress_bar;
   RenderResult r = render(scene, view, s);
   write_image(r.image, a.output);
-  if (!a.stats.empty()) {
-    std::ofstream out(a.stats);
-    out << stats_json(scene, r, s).dump(2) << "\n";
-    if (!out) throw std::runtime_error(a.stats + ": cannot write the stats file");
-  }
+  if (!a.stats.empty()) write_file_atomically(a.stats, stats_json(scene, r, s).dump(2) + "\n");
   return 0;
 }
 

@@ -11,9 +11,9 @@
 #include <stdexcept>
 #include <thread>
 
-#include "scenes/builtin.h"
 #include "cmd/commands.h"
 #include "frontend/parse_values.h"
+#include "scenes/builtin.h"
 #include "service/http_service.h"
 
 namespace boxwood {

@@ -76,23 +76,24 @@ struct Tracer::AnySearch {
   bool done() const { return transmit == 0.0; }
 };
 
-bool Tracer::enter_root(RayType type, const Ray& world, double tmin, double tmax, Ray* local) {
+bool Tracer::enter_root(RayType type, const Ray& world, double tmin, double tmax, Ray* local,
+                        NodePtr* root) {
   counters_.rays[static_cast<int>(type)]++;
   counters_.box_tests[static_cast<int>(type)]++;
   scratch_.clear();
   *local = transform(scene_.root.to_child, world);
   Interval iv;
-  return slab_test(scene_.root.child_half, *local, tmin, tmax, &iv);
+  if (!slab_test(scene_.root.child_half, *local, tmin, tmax, &iv)) return false;
+  *root = scene_.nodes->get(scene_.root.child);
+  return true;
 }
 
 Hit Tracer::nearest(RayType type, const Ray& world, double tmin, double tmax, const Footprint& fp,
                     uint64_t exclude, std::vector<VolumeStep>* volume) {
   NearestSearch s{type, tmin, tmax, fp, exclude, volumes_ ? volume : nullptr, {}};
   Ray r;
-  if (!enter_root(type, world, tmin, tmax, &r)) return s.best;
-  NodePtr root = scene_.nodes->get(scene_.root.child);
-  Frame f{&scene_.root.to_child, nullptr, kRootPath};
-  nearest_below(s, *root, r, f, 0);
+  NodePtr root;
+  if (enter_root(type, world, tmin, tmax, &r, &root)) nearest_below(s, *root, r, root_frame(), 0);
   return s.best;
 }
 
@@ -100,11 +101,13 @@ double Tracer::transmittance(RayType type, const Ray& world, double tmin, double
                              const Footprint& fp, uint64_t exclude) {
   AnySearch s{type, tmin, tmax, fp, exclude};
   Ray r;
-  if (!enter_root(type, world, tmin, tmax, &r)) return s.transmit;
-  NodePtr root = scene_.nodes->get(scene_.root.child);
-  Frame f{&scene_.root.to_child, nullptr, kRootPath};
-  any_below(s, *root, r, f, 0);
+  NodePtr root;
+  if (enter_root(type, world, tmin, tmax, &r, &root)) any_below(s, *root, r, root_frame(), 0);
   return s.transmit;
+}
+
+Tracer::Frame Tracer::root_frame() const {
+  return {&scene_.root.to_child, nullptr, kRootPath};
 }
 
 void Tracer::count_visit(RayType type, int depth) {

@@ -103,7 +103,9 @@ class Tracer {
   // What both share: entering the root, counting a visit, the children a ray
   // pierces (appended to scratch_ from the returned index) and the node behind
   // a pierced child.
-  bool enter_root(RayType type, const Ray& world, double tmin, double tmax, Ray* local);
+  bool enter_root(RayType type, const Ray& world, double tmin, double tmax, Ray* local,
+                  NodePtr* root);
+  Frame root_frame() const;
   void count_visit(RayType type, int depth);
   size_t gather(RayType type, const Node& node, const Ray& r, double tmin, double tmax,
                 bool sorted);

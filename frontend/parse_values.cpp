@@ -51,8 +51,7 @@ Size2 parse_size(const std::string& flag, const std::string& v) {
 Vec3 parse_vec3(const std::string& flag, const std::string& v) {
   auto parts = split(v, ',');
   if (parts.size() != 3) bad(flag, v, "X,Y,Z");
-  return {parse_number(flag, parts[0]), parse_number(flag, parts[1]),
-          parse_number(flag, parts[2])};
+  return {parse_number(flag, parts[0]), parse_number(flag, parts[1]), parse_number(flag, parts[2])};
 }
 
 TileSubset parse_tile_subset(const std::string& flag, const std::string& v) {

@@ -13,7 +13,7 @@ struct Size2 {
 };
 
 Size2 parse_size(const std::string& flag, const std::string& v);  // "WxH", 1..32768 each
-Vec3 parse_vec3(const std::string& flag, const std::string& v);    // "X,Y,Z", finite
+Vec3 parse_vec3(const std::string& flag, const std::string& v);   // "X,Y,Z", finite
 TileSubset parse_tile_subset(const std::string& flag, const std::string& v);  // "I/N", 0 <= I < N
 double parse_number(const std::string& flag, const std::string& v);
 

@@ -28,20 +28,21 @@ json stats_json(const Scene& scene, const RenderResult& r, const RenderSettings&
     visits[name] = r.counters.nodes_visited[t];
   }
   uint64_t pixels = static_cast<uint64_t>(s.width) * static_cast<uint64_t>(s.height);
-  return {{"scene", scene.name},
-          {"time_s", r.time_s},
-          {"image", {{"width", s.width}, {"height", s.height}, {"spp", s.spp}, {"lod_px", s.lod_px}}},
-          {"rays", rays},
-          {"box_tests", r.counters.total_box_tests()},
-          {"nodes_visited", r.counters.total_nodes_visited()},
-          {"box_tests_by_type", tests},
-          {"nodes_visited_by_type", visits},
-          {"clipped", r.counters.clipped},
-          {"max_depth", r.counters.max_depth},
-          {"mrays_per_s", r.time_s > 0 ? static_cast<double>(r.counters.rays[0]) / r.time_s / 1e6 : 0},
-          {"pixels", pixels},
-          {"cache", cache_json(scene.nodes->cache_counters())},
-          {"nodes", counts_to_json(scene.counts)}};
+  return {
+      {"scene", scene.name},
+      {"time_s", r.time_s},
+      {"image", {{"width", s.width}, {"height", s.height}, {"spp", s.spp}, {"lod_px", s.lod_px}}},
+      {"rays", rays},
+      {"box_tests", r.counters.total_box_tests()},
+      {"nodes_visited", r.counters.total_nodes_visited()},
+      {"box_tests_by_type", tests},
+      {"nodes_visited_by_type", visits},
+      {"clipped", r.counters.clipped},
+      {"max_depth", r.counters.max_depth},
+      {"mrays_per_s", r.time_s > 0 ? static_cast<double>(r.counters.rays[0]) / r.time_s / 1e6 : 0},
+      {"pixels", pixels},
+      {"cache", cache_json(scene.nodes->cache_counters())},
+      {"nodes", counts_to_json(scene.counts)}};
 }
 
 }  // namespace boxwood

@@ -16,9 +16,9 @@ Part read_vdb(SceneReader&, const Json&, const std::string&);      // vdb_defini
 namespace {
 
 constexpr DefinitionType kTypes[] = {
-    {"group", read_group}, {"box", read_box},       {"rect", read_rect},
+    {"group", read_group},     {"box", read_box},   {"rect", read_rect},
     {"polygon", read_polygon}, {"city", read_city}, {"bezier", read_bezier},
-    {"tree", read_tree},   {"mesh", read_mesh},     {"vdb", read_vdb},
+    {"tree", read_tree},       {"mesh", read_mesh}, {"vdb", read_vdb},
 };
 
 }  // namespace

@@ -9,8 +9,7 @@
 
 namespace boxwood {
 
-SceneReader::SceneReader(const Json& doc, std::string origin, std::string base_dir,
-                         GraphSink* sink)
+SceneReader::SceneReader(const Json& doc, std::string origin, std::string base_dir, GraphSink* sink)
     : doc_(doc), origin_(std::move(origin)), base_dir_(std::move(base_dir)), sink_(sink) {}
 
 void SceneReader::fail(const std::string& where, const std::string& what) const {

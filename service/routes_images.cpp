@@ -3,9 +3,9 @@
 #include <atomic>
 
 #include "core/camera.h"
+#include "imageio/image_io.h"
 #include "service/etag.h"
 #include "service/http_util.h"
-#include "imageio/image_io.h"
 #include "service/tile_math.h"
 
 namespace boxwood {

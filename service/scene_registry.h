@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "core/render.h"
-#include "service/scene_guard.h"
 #include "frontend/source.h"
+#include "service/scene_guard.h"
 
 namespace boxwood {
 
@@ -24,7 +24,7 @@ struct ServedScene {
   uint64_t fingerprint = 0;
   std::shared_ptr<const Scene> scene;
   WorkingSetOptions cache;  // how it was opened, to open it again after an edit
-  bool is_store = false;  // a node store: the only kind the editor can change
+  bool is_store = false;    // a node store: the only kind the editor can change
   // Shared by every snapshot of the scene (service/scene_guard.h).
   std::shared_ptr<SceneGuard> guard;
 };

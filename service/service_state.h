@@ -5,10 +5,10 @@
 #include <mutex>
 #include <string>
 
-#include "service/serve_limits.h"
 #include "service/metrics.h"
 #include "service/render_gate.h"
 #include "service/scene_registry.h"
+#include "service/serve_limits.h"
 #include "service/task_queue.h"
 #include "service/tile_cache.h"
 #include "store/store_edit.h"
@@ -18,8 +18,8 @@ namespace boxwood {
 struct ServeOptions {
   ServeLimits limits;
   WorkingSetOptions cache;  // every scene's working set
-  int tile_spp = 1;        // samples per pixel of tiles
-  double tile_lod_px = 0;  // resolution clipping of tiles (0: exact)
+  int tile_spp = 1;         // samples per pixel of tiles
+  double tile_lod_px = 0;   // resolution clipping of tiles (0: exact)
   std::string leaflet_dir = "/usr/share/javascript/leaflet";
   std::string token;  // the editor's bearer token; empty: the editor is off
 };

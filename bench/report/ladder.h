@@ -6,9 +6,9 @@
 #include <string>
 #include <vector>
 
-#include "core/render.h"
 #include "bench/report/plot.h"
 #include "bench/report/table.h"
+#include "core/render.h"
 
 namespace boxwood {
 

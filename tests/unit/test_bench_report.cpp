@@ -11,11 +11,11 @@
 #include <string>
 
 #include "base/atomic_file.h"
-#include "scenes/builtin.h"
 #include "bench/report/ladder.h"
 #include "bench/report/plot.h"
 #include "bench/report/reports.h"
 #include "bench/report/table.h"
+#include "scenes/builtin.h"
 
 namespace boxwood {
 

@@ -6,9 +6,9 @@
 #include <map>
 
 #include "core/expander.h"
-#include "tests/fake_loader.h"
 #include "store/store_error.h"
 #include "store/working_set.h"
+#include "tests/fake_loader.h"
 #include "tests/support.h"
 
 namespace boxwood {

@@ -6,8 +6,8 @@
 #include <thread>
 
 #include "core/trace.h"
-#include "tests/fake_loader.h"
 #include "store/node_store.h"
+#include "tests/fake_loader.h"
 #include "tests/store_support.h"
 #include "tests/support.h"
 
