@@ -1,6 +1,7 @@
 # The reports of `boxwood bench` (tables, plots, the accuracy ladders): a
 # library, so that tests can run them.
 add_library(boxwood_bench_report report/table.cpp report/plot.cpp report/ladder.cpp
+  report/cache_analysis.cpp report/working_set_report.cpp
   report/reports.cpp)
 boxwood_target(boxwood_bench_report)
 target_link_libraries(boxwood_bench_report PUBLIC boxwood_core)

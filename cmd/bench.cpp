@@ -1,17 +1,21 @@
-// boxwood bench throughput|spp|lod|tol|coherence: the scaling, accuracy-
-// versus-time and coherence reports, each a Markdown table (stdout or
-// --markdown), a CSV and (but coherence) a plot.
+// boxwood bench throughput|spp|lod|tol|coherence|working-set: the scaling,
+// accuracy-versus-time, coherence and cache reports, each a Markdown table
+// (stdout or --markdown), a CSV and (but coherence) a plot.
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <memory>
 #include <stdexcept>
 
 #include "base/atomic_file.h"
+#include "base/paths.h"
 #include "bench/report/reports.h"
+#include "bench/report/working_set_report.h"
 #include "cmd/commands.h"
 #include "frontend/parse_values.h"
 #include "frontend/render_request.h"
 #include "frontend/source.h"
+#include "store/access_trace_file.h"
 
 namespace boxwood {
 
@@ -30,13 +34,8 @@ struct BenchArgs {
 
 std::vector<double> parse_list(const std::string& flag, const std::string& v) {
   std::vector<double> out;
-  size_t i = 0;
-  for (;;) {
-    size_t j = v.find(',', i);
-    out.push_back(parse_number(flag, v.substr(i, j == std::string::npos ? j : j - i)));
-    if (j == std::string::npos) return out;
-    i = j + 1;
-  }
+  for (const std::string& x : split(v, ',')) out.push_back(parse_number(flag, x));
+  return out;
 }
 
 int checked_int(const std::string& flag, double v, int lo, int hi) {
@@ -136,6 +135,55 @@ int run_bench(Kind kind, const BenchArgs& a) {
   return 0;
 }
 
+// `bench working-set TRACE...`: from traces, not renders.
+struct WorkingSetArgs {
+  std::vector<std::string> traces;  // LABEL=PATH or PATH
+  std::string budgets_mb, taus = "1024,16384,131072", markdown, csv, plot, window_plot;
+};
+
+void check_plot_path(const std::string& flag, const std::string& path) {
+  check_destination(path);
+  if (path.size() < 4 || path.compare(path.size() - 4, 4, ".png") != 0)
+    throw std::invalid_argument(flag + ": '" + path + "' must end in .png");
+  require_gnuplot();
+}
+
+int run_working_set(const WorkingSetArgs& a) {
+  std::vector<uint64_t> budgets, taus;
+  if (!a.budgets_mb.empty())
+    for (double mb : parse_list("--budgets-mb", a.budgets_mb))
+      budgets.push_back(megabytes("--budgets-mb", mb));
+  for (int tau : parse_int_list("--tau", a.taus, 1, 1 << 30))
+    taus.push_back(static_cast<uint64_t>(tau));
+  for (const std::string* p : {&a.markdown, &a.csv})
+    if (!p->empty()) check_destination(*p);
+  if (!a.plot.empty()) check_plot_path("--plot", a.plot);
+  if (!a.window_plot.empty()) check_plot_path("--window-plot", a.window_plot);
+  std::vector<LabelledTrace> traces;
+  for (const std::string& arg : a.traces) {
+    size_t eq = arg.find('=');
+    std::string path = eq == std::string::npos ? arg : arg.substr(eq + 1);
+    std::string label = eq == std::string::npos ? base_of(path) : arg.substr(0, eq);
+    if (eq == std::string::npos && label.find('.') != std::string::npos)
+      label.resize(label.find('.'));
+    for (char& c : label)
+      if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+    AccessTraceFile f = read_access_trace(path);
+    traces.push_back({label, f.pixels, std::move(f.accesses)});
+  }
+  WorkingSetReports r = working_set_reports(traces, budgets, taus);
+  std::string md = report_markdown(r.misses) + "\n" + report_markdown(r.window);
+  if (a.markdown.empty())
+    std::fputs(md.c_str(), stdout);
+  else
+    write_file_atomically(a.markdown, md);
+  if (!a.csv.empty()) write_file_atomically(a.csv, csv(r.misses.table));
+  if (!a.plot.empty()) write_plot(r.misses.table, r.misses.plot, a.plot);
+  if (!a.window_plot.empty())
+    write_plot(r.window_series.table, r.window_series.plot, a.window_plot);
+  return 0;
+}
+
 CLI::App* add_report(CLI::App* bench, const std::string& name, const std::string& what,
                      BenchArgs& a) {
   CLI::App* c = bench->add_subcommand(name, what);
@@ -191,13 +239,30 @@ Command add_bench_command(CLI::App& app) {
   coherence->add_option("--threads", a->threads, "Worker threads (0: all cores)")
       ->capture_default_str();
 
+  auto w = std::make_shared<WorkingSetArgs>();
+  CLI::App* ws = bench->add_subcommand(
+      "working-set",
+      "From access traces (render --trace-accesses): LRU and MIN misses at every budget, "
+      "Denning's working set W(t, tau)");
+  ws->add_option("trace", w->traces, "Traces, each PATH or LABEL=PATH")->required();
+  ws->add_option("--budgets-mb", w->budgets_mb,
+                 "Budgets for the table, MB, comma-separated (default: 21 from the smallest "
+                 "block to everything)");
+  ws->add_option("--tau", w->taus, "Windows of W(t, tau), pixels, comma-separated")
+      ->capture_default_str();
+  ws->add_option("--markdown", w->markdown, "Write the Markdown tables here instead of stdout");
+  ws->add_option("--csv", w->csv, "Write the miss table as CSV here");
+  ws->add_option("--plot", w->plot, "Draw miss ratio against budget into this PNG");
+  ws->add_option("--window-plot", w->window_plot, "Draw W(t, tau) against t into this PNG");
+
   for (CLI::App* c : {spp, lod, tol}) {
     c->add_option("--threads", a->threads, "Worker threads (0: all cores)")->capture_default_str();
     c->add_option("--diff-threshold", a->threshold,
                   "A pixel is off when a channel differs by more than this (linear)")
         ->capture_default_str();
   }
-  return [a, tp, spp, lod, tol, coherence] {
+  return [a, w, tp, spp, lod, tol, coherence, ws] {
+    if (ws->parsed()) return run_working_set(*w);
     Kind k = tp->parsed()    ? Kind::Throughput
              : spp->parsed() ? Kind::Spp
              : lod->parsed() ? Kind::Lod

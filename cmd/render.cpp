@@ -14,13 +14,14 @@
 #include "frontend/source.h"
 #include "frontend/stats_json.h"
 #include "imageio/image_io.h"
+#include "store/access_trace_file.h"
 
 namespace boxwood {
 
 namespace {
 
 struct RenderArgs {
-  std::string source, output, view, eye, look, up, size = "640x480", stats, tiles, window;
+  std::string source, output, view, eye, look, up, size = "640x480", stats, tiles, window, trace;
   double fov = 0, lod = 0, tol = 0.5, cache_mb = 0;
   bool fov_given = false;  // --fov 0 is a bad value, not "no --fov"
   bool discard_expansions = false;
@@ -110,8 +111,15 @@ int run_render(const RenderArgs& a) {
   s.tiles = tiles;
   s.scattered = a.order == "scattered";
   if (::isatty(STDERR_FILENO)) s.progress = progress_bar;
+  AccessTrace trace;
+  if (!a.trace.empty()) {
+    check_destination(a.trace);
+    s.trace = &trace;
+  }
   RenderResult r = render(scene, view, s);
   write_image(r.image, a.output);
+  if (!a.trace.empty())
+    write_access_trace(a.trace, {static_cast<uint64_t>(s.width) * s.height, trace.accesses()});
   if (!a.stats.empty()) write_file_atomically(a.stats, stats_json(scene, r, s).dump(2) + "\n");
   return 0;
 }
@@ -140,6 +148,8 @@ Command add_render_command(CLI::App& app) {
               "Re-expand procedural surfaces for every ray (measures coherence)");
   c->add_option("--threads", a->threads, "Worker threads (0: all cores)");
   c->add_option("--stats", a->stats, "Write the render's stats JSON here");
+  c->add_option("--trace-accesses", a->trace,
+                "Write the working set's accesses, pixel by pixel, here (docs/TRACE.md)");
   c->add_option("--tiles", a->tiles, "Render only shard I of N (tile index % N == I)");
   c->add_option("--order", a->order, "Pixel order: tiles, or scattered (defeats coherence)")
       ->check(CLI::IsMember({"tiles", "scattered"}))

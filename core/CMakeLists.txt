@@ -1,5 +1,5 @@
 add_library(boxwood_core
-  affine.cpp box.cpp builder.cpp camera.cpp effect_plan.cpp graph_stats.cpp image.cpp
+  access_trace.cpp affine.cpp box.cpp builder.cpp camera.cpp effect_plan.cpp graph_stats.cpp image.cpp
   node.cpp reference.cpp render.cpp shade.cpp terminal.cpp trace.cpp
   bezier.cpp expander.cpp gather.cpp patch_expander.cpp polygon.cpp tree_expander.cpp vdb_leaf.cpp
   vdb_fog.cpp)

@@ -115,6 +115,22 @@ RenderResult render(const Scene& scene, const View& view, const RenderSettings& 
   int tiles =
       s.scattered ? static_cast<int>((pixels + per_unit - 1) / per_unit) : tiles_x * tiles_y;
   std::vector<TraceCounters> per_tile(static_cast<size_t>(tiles));
+  if (s.trace) {
+    // Each unit's first pixel, counted in render order.
+    std::vector<uint64_t> first(static_cast<size_t>(tiles));
+    uint64_t before = 0;
+    for (int t = 0; t < tiles; ++t) {
+      first[static_cast<size_t>(t)] = before;
+      if (s.scattered) {
+        before += static_cast<uint64_t>(std::min(per_unit, pixels - t * per_unit));
+      } else {
+        int w = std::min(kTileSize, s.width - (t % tiles_x) * kTileSize);
+        int h = std::min(kTileSize, s.height - (t / tiles_x) * kTileSize);
+        before += static_cast<uint64_t>(w) * static_cast<uint64_t>(h);
+      }
+    }
+    s.trace->start(std::move(first));
+  }
   RenderResult result;
   result.image = Image(s.width, s.height);
   result.coverage.assign(static_cast<size_t>(pixels), 0.f);
@@ -131,7 +147,18 @@ RenderResult render(const Scene& scene, const View& view, const RenderSettings& 
     TraceCounters& counters = per_tile[static_cast<size_t>(tile)];
     Shader shader(scene, plan, counters);
     std::vector<double> xy(static_cast<size_t>(s.spp) * 2);
+    struct Tracing {  // the unit's accesses, until it is done or throws
+      explicit Tracing(AccessTrace* t, int unit) : on(t) {
+        if (on) on->begin_unit(unit);
+      }
+      ~Tracing() {
+        if (on) AccessTrace::end_unit();
+      }
+      AccessTrace* on;
+    } tracing(s.trace, tile);
+    uint64_t local = 0;  // the pixel's index in its unit
     auto shade_pixel = [&](int x, int y) {
+      if (s.trace) AccessTrace::set_pixel(local++);
       double fx = s.offset_x + x, fy = s.offset_y + y;  // exact in double up to 2^53
       pixel_samples(static_cast<int64_t>(fx), static_cast<int64_t>(fy), s.spp, xy.data());
       Color sum{0, 0, 0};

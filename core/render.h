@@ -6,6 +6,7 @@
 #include <functional>
 #include <vector>
 
+#include "core/access_trace.h"
 #include "core/image.h"
 #include "core/trace.h"
 
@@ -36,6 +37,9 @@ struct RenderSettings {
   std::function<void(int, int)> progress;
   // Polled between tiles; returning true abandons the render (it then throws).
   std::function<bool()> cancelled;
+  // When set, records the working set's accesses pixel by pixel
+  // (core/access_trace.h); the same whatever the thread count.
+  AccessTrace* trace = nullptr;
 };
 
 struct RenderResult {

@@ -42,6 +42,10 @@ uint64_t WorkingSet::block_bytes(const Block& b) {
   return bytes;
 }
 
+BlockKind WorkingSet::kind_of(const Key& k) {
+  return k.space == Space::Loaded ? BlockKind::Stored : BlockKind::Expansion;
+}
+
 WorkingSet::Stripe& WorkingSet::stripe_of(const Key& k) {
   return *stripes_[KeyHash{}(k) & (stripes_.size() - 1)];
 }
@@ -64,6 +68,7 @@ std::shared_ptr<const Block> WorkingSet::fetch(Key key, Load&& load) {
     if (it->second.block) {
       s.hits++;
       touch(s, it->second);
+      note_access(kind_of(key), key.value, it->second.bytes);
       return it->second.block;
     }
     // Another thread is bringing it in: wait for it rather than read it twice.
@@ -86,6 +91,7 @@ std::shared_ptr<const Block> WorkingSet::fetch(Key key, Load&& load) {
     throw;
   }
   uint64_t bytes = block_bytes(*block);
+  note_access(kind_of(key), key.value, bytes);
 
   lock.lock();
   e.block = block;

@@ -14,6 +14,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "core/access_trace.h"
 #include "core/node.h"
 
 namespace boxwood {
@@ -95,6 +96,7 @@ class WorkingSet final : public NodeSource {
   };
 
   Stripe& stripe_of(const Key& k);
+  static BlockKind kind_of(const Key& k);  // for the access trace
   template <class Load>
   std::shared_ptr<const Block> fetch(Key key, Load&& load);
   void touch(Stripe& s, Entry& e);
