@@ -143,6 +143,8 @@ Command add_serve_command(CLI::App& app) {
       ->capture_default_str();
   c->add_option("--leaflet-dir", a->options.leaflet_dir, "Where libjs-leaflet's files are")
       ->capture_default_str();
+  c->add_option("--chartjs-dir", a->options.chartjs_dir, "Where libjs-chart.js's files are")
+      ->capture_default_str();
   c->footer("Limits: request bodies " + std::to_string(l.max_body_bytes) + " bytes, images " +
             std::to_string(l.max_image_side) + " px a side and " +
             std::to_string(l.max_image_pixels) + " px, spp " + std::to_string(l.max_spp) +

@@ -1,6 +1,8 @@
 #include "service/routes_images.h"
 
 #include <atomic>
+#include <chrono>
+#include <cstdio>
 
 #include "core/camera.h"
 #include "imageio/image_io.h"
@@ -108,7 +110,18 @@ void answer(ServiceState& st, const httplib::Request& req, httplib::Response& re
     bytes = empty_bytes(st, j);
     res.set_header("X-Boxwood-Tile", "empty");
   } else {
-    bytes = st.tiles.get_or_compute(etag, [&] { return render_bytes(st, j, deadline); });
+    // How long the render took, for the viewer's chart (the Resource Timing
+    // API shows a same-origin Server-Timing header to the page).
+    auto start = Clock::now();
+    bool rendered = false;
+    bytes = st.tiles.get_or_compute(etag, [&] {
+      rendered = true;
+      return render_bytes(st, j, deadline);
+    });
+    double ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+    char timing[64];
+    std::snprintf(timing, sizeof timing, "%s;dur=%.3f", rendered ? "render" : "tile-cache", ms);
+    res.set_header("Server-Timing", timing);
   }
   res.status = 200;
   res.set_content(*bytes, content_type(j.ext));

@@ -20,6 +20,11 @@ const char* mime(std::string_view name) {
   return "application/octet-stream";
 }
 
+void send_static(httplib::Response& res, std::string_view name, std::string_view body) {
+  res.set_header("Cache-Control", "public, max-age=300");
+  res.set_content(std::string(body), mime(name));
+}
+
 // The Leaflet files the viewer uses; the stylesheet refers to the images.
 constexpr const char* kLeafletFiles[] = {"leaflet.js",
                                          "leaflet.css",
@@ -29,33 +34,44 @@ constexpr const char* kLeafletFiles[] = {"leaflet.js",
                                          "images/marker-icon-2x.png",
                                          "images/marker-shadow.png"};
 
-std::map<std::string, std::string> read_leaflet(const std::string& dir) {
+// Chart.js draws the viewer's live chart of the working set.
+constexpr const char* kChartFiles[] = {"chart.min.js"};
+
+// A Debian package's files the viewer serves, read once at start; a warning
+// names the package when its first file is missing.
+template <size_t N>
+std::map<std::string, std::string> read_package(const std::string& dir,
+                                                const char* const (&names)[N],
+                                                const char* package) {
   std::map<std::string, std::string> files;
-  for (const char* name : kLeafletFiles) {
+  for (const char* name : names) {
     std::ifstream in(dir + "/" + name, std::ios::binary);
     if (!in) continue;
     std::ostringstream text;
     text << in.rdbuf();
     files[name] = text.str();
   }
-  if (!files.count("leaflet.js"))
-    std::fprintf(stderr,
-                 "boxwood serve: warning: no %s/leaflet.js (install libjs-leaflet): the "
-                 "viewer will not work\n",
-                 dir.c_str());
+  if (!files.count(names[0]))
+    std::fprintf(stderr, "boxwood serve: warning: no %s/%s (install %s): the viewer will lack it\n",
+                 dir.c_str(), names[0], package);
   return files;
 }
 
-void send_static(httplib::Response& res, std::string_view name, std::string_view body) {
-  res.set_header("Cache-Control", "public, max-age=300");
-  res.set_content(std::string(body), mime(name));
+// GET PREFIX/NAME: one of a package's files.
+void install_package_route(httplib::Server& server, const char* prefix,
+                           std::map<std::string, std::string> files) {
+  auto shared = std::make_shared<const std::map<std::string, std::string>>(std::move(files));
+  server.Get(std::string("/") + prefix + "/(.+)",
+             route(prefix, [shared](const auto& req, auto& res) {
+               auto it = shared->find(std::string(req.matches[1]));
+               if (it == shared->end()) throw HttpError(404, "no such file");
+               send_static(res, it->first, it->second);
+             }));
 }
 
 }  // namespace
 
 void install_static_routes(httplib::Server& server, ServiceState& st) {
-  auto leaflet = std::make_shared<const std::map<std::string, std::string>>(
-      read_leaflet(st.options.leaflet_dir));
   auto asset = [](std::string_view name) -> const Asset* {
     for (const Asset& a : viewer_assets())
       if (a.name == name) return &a;
@@ -69,11 +85,10 @@ void install_static_routes(httplib::Server& server, ServiceState& st) {
                if (!a || a->name == "index.html") throw HttpError(404, "no such viewer file");
                send_static(res, a->name, a->text);
              }));
-  server.Get(R"(/leaflet/(.+))", route("leaflet", [leaflet](const auto& req, auto& res) {
-               auto it = leaflet->find(std::string(req.matches[1]));
-               if (it == leaflet->end()) throw HttpError(404, "no such Leaflet file");
-               send_static(res, it->first, it->second);
-             }));
+  install_package_route(server, "leaflet",
+                        read_package(st.options.leaflet_dir, kLeafletFiles, "libjs-leaflet"));
+  install_package_route(server, "chartjs",
+                        read_package(st.options.chartjs_dir, kChartFiles, "libjs-chart.js"));
 }
 
 }  // namespace boxwood

@@ -21,6 +21,7 @@ struct ServeOptions {
   int tile_spp = 1;         // samples per pixel of tiles
   double tile_lod_px = 0;   // resolution clipping of tiles (0: exact)
   std::string leaflet_dir = "/usr/share/javascript/leaflet";
+  std::string chartjs_dir = "/usr/share/javascript/chart.js";
   std::string token;  // the editor's bearer token; empty: the editor is off
 };
 

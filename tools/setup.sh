@@ -10,7 +10,7 @@ PACKAGES=(
   libglm-dev libcpp-httplib-dev libsqlite3-dev sqlite3 libtbb-dev
   libgtest-dev libgmock-dev libbenchmark-dev nlohmann-json3-dev libcli11-dev
   gnuplot-nox time
-  libjs-leaflet chromium chromium-driver wrk  # serve: the viewer, its browser test, its load test
+  libjs-leaflet libjs-chart.js chromium chromium-driver wrk  # serve: the viewer, its browser test, its load test
   jq  # bench/store_bench.sh reads the stats JSON
   libtinyobjloader-dev libtinygltf-dev libstb-dev  # mesh import (stb_image for tinygltf's header)
   libembree-dev  # bench/boxwood_mesh_race only

@@ -15,7 +15,58 @@
   const stats = document.querySelector('#stats tbody');
   // What the end-to-end test reads.
   const state = window.boxwood = { map: map, layer: null, scene: null, generation: null,
-                                   loaded: 0, errors: 0, maxZoomLoaded: -1 };
+                                   loaded: 0, errors: 0, maxZoomLoaded: -1, chart: null,
+                                   tileTimes: 0 };
+
+  // The live chart: the scene's working set (resident MB, hit rate of the
+  // last interval) as the stats arrive, and each rendered tile's render time
+  // (the tile's Server-Timing header, through the Resource Timing API).
+  const started = performance.now();
+  const seconds = () => (performance.now() - started) / 1000;
+  const POINTS = 300;  // per series, the oldest dropped first
+  function push(series, point) {
+    series.data.push(point);
+    if (series.data.length > POINTS) series.data.shift();
+  }
+  if (window.Chart) {
+    state.chart = new Chart(document.getElementById('chart'), {
+      type: 'line',
+      data: { datasets: [
+        { label: 'resident (MB)', data: [], yAxisID: 'mb', borderColor: '#2b6cb0', pointRadius: 0 },
+        { label: 'hit rate (%)', data: [], yAxisID: 'pct', borderColor: '#2f855a', pointRadius: 0 },
+        { label: 'tile render (ms)', data: [], yAxisID: 'ms', borderColor: '#c05621',
+          showLine: false, pointRadius: 2 } ] },
+      options: { animation: false, parsing: false, maintainAspectRatio: false,
+                 scales: { x: { type: 'linear', title: { display: true, text: 's' } },
+                           mb: { type: 'linear', position: 'left', beginAtZero: true },
+                           pct: { type: 'linear', position: 'right', min: 0, max: 100,
+                                  grid: { drawOnChartArea: false } },
+                           ms: { type: 'logarithmic', position: 'right',
+                                 grid: { drawOnChartArea: false } } },
+                 plugins: { legend: { labels: { boxWidth: 10, font: { size: 10 } } } } } });
+    new PerformanceObserver(function (list) {
+      for (const e of list.getEntries()) {
+        if (!e.name.includes('/tiles/')) continue;
+        const render = (e.serverTiming || []).find(t => t.name === 'render');
+        if (!render) continue;
+        push(state.chart.data.datasets[2], { x: seconds(), y: Math.max(render.duration, 0.01) });
+        state.tileTimes++;
+      }
+      state.chart.update('none');
+    }).observe({ type: 'resource', buffered: true });
+  }
+  let lastCache = null;  // the previous stats' counters, for the interval's hit rate
+  function chartStats(cache) {
+    if (!state.chart) return;
+    const t = seconds(), sets = state.chart.data.datasets;
+    push(sets[0], { x: t, y: cache.resident_bytes / 1048576 });
+    if (lastCache) {
+      const hits = cache.hits - lastCache.hits, misses = cache.misses - lastCache.misses;
+      if (hits + misses > 0) push(sets[1], { x: t, y: 100 * hits / (hits + misses) });
+    }
+    lastCache = cache;
+    state.chart.update('none');
+  }
 
   function readHash() {
     const out = {};
@@ -104,6 +155,7 @@
       row('tile cache misses', st.tile_cache.misses);
       row('tile cache', mb(st.tile_cache.bytes) + ' of ' + mb(st.tile_cache.budget_bytes));
       if (sc) {
+        chartStats(sc.cache);
         row('nodes stored', sc.nodes.stored);
         row('terminals instanced', sc.nodes.terminal_instanced);
         row('working set resident', mb(sc.cache.resident_bytes));
@@ -128,7 +180,10 @@
                         (-c.lat).toFixed(3) + ')';
     writeHash();
   });
-  sceneSelect.addEventListener('change', () => openScene(sceneSelect.value));
+  sceneSelect.addEventListener('change', () => {
+    lastCache = null;
+    openScene(sceneSelect.value);
+  });
   viewSelect.addEventListener('change', () => showLayer(viewSelect.value, map.getCenter(),
                                                         map.getZoom()));
 

@@ -1,7 +1,8 @@
 // End to end: the viewer at / in headless Chromium (Debian's chromium and
 // chromium-driver, installed by tools/setup.sh), driven over WebDriver. Load the
 // page, click zoom-in several levels, and check that tiles of the deeper levels
-// arrived and that the screenshot shows a picture, not a blank page.
+// arrived, that the working-set chart draws and updates after a pan, and that
+// the screenshot shows a picture, not a blank page.
 #include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
@@ -12,8 +13,8 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
-#include "tests/serve_process.h"
 #include "imageio/image_io.h"
+#include "tests/serve_process.h"
 
 namespace boxwood {
 namespace {
@@ -161,6 +162,27 @@ TEST(ServeViewer, ZoomsInThroughTheTilePyramidInHeadlessChromium) {
   EXPECT_GE(state["loaded"].get<int>(), 8) << state.dump();
   EXPECT_EQ(state["errors"].get<int>(), 0) << state.dump();
   EXPECT_TRUE(b.wait_for("return document.querySelectorAll('#stats tr').length > 5;", 10));
+
+  // The live chart of the working set draws (its canvas has ink), has points
+  // of residency and of tile render times, and gains render times after a pan.
+  ASSERT_TRUE(
+      b.wait_for("const c = window.boxwood.chart; return !!c && "
+                 "c.data.datasets[0].data.length >= 2 && window.boxwood.tileTimes >= 4;",
+                 30))
+      << b.script(
+              "const c = window.boxwood.chart; return c ? c.data.datasets.map(d => "
+              "d.data.length) : 'no chart';")
+             .dump();
+  EXPECT_GT(b.script("const c = document.getElementById('chart'); const d = c.getContext('2d')"
+                     ".getImageData(0, 0, c.width, c.height).data; let ink = 0; for (let i = 3; "
+                     "i < d.length; i += 4) ink += d[i] > 0; return ink;")
+                .get<int>(),
+            500)
+      << "the chart's canvas is blank";
+  int times = b.script("return window.boxwood.tileTimes;").get<int>();
+  b.script("window.boxwood.map.panBy([700, 500], {animate: false}); return 0;");
+  EXPECT_TRUE(b.wait_for("return window.boxwood.tileTimes > " + std::to_string(times) + ";", 60))
+      << "no new tile render times after a pan";
 
   // The server saw tile requests of zoom 5.
   auto http = server.client();
