@@ -246,7 +246,7 @@ Command add_bench_command(CLI::App& app) {
       "Denning's working set W(t, tau)");
   ws->add_option("trace", w->traces, "Traces, each PATH or LABEL=PATH")->required();
   ws->add_option("--budgets-mb", w->budgets_mb,
-                 "Budgets for the table, MB, comma-separated (default: 21 from the smallest "
+                 "Budgets for the table, MB, comma-separated (default: 21 from the largest "
                  "block to everything)");
   ws->add_option("--tau", w->taus, "Windows of W(t, tau), pixels, comma-separated")
       ->capture_default_str();

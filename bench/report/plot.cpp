@@ -36,7 +36,8 @@ std::string gnuplot_script(const Table& table, const PlotSpec& spec, const std::
   // gnuplot counts columns from 1.
   auto col = [&](const std::string& key) { return std::to_string(table.column(key) + 1); };
   std::string s;
-  s += "set terminal pngcairo size 900,560 font 'sans,11'\n";
+  // Plain text in titles and labels: "city_tiles" is not a subscript.
+  s += "set terminal pngcairo size 900,560 font 'sans,11' noenhanced\n";
   s += "set output " + quoted(png_path) + "\n";
   s += "set title " + quoted(spec.title) + "\n";
   s += "set xlabel " + quoted(spec.xlabel) + "\n";

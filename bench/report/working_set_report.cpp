@@ -24,14 +24,15 @@ double seconds_since(std::chrono::steady_clock::time_point t) {
 }
 
 std::vector<uint64_t> default_budgets(const std::vector<LabelledTrace>& traces) {
-  uint64_t most = 0, smallest = ~uint64_t{0};
+  // From the largest block (below it nearly everything misses) to all of them.
+  uint64_t most = 0, largest = 1;
   for (const LabelledTrace& t : traces) {
     most = std::max(most, distinct_bytes(t.accesses));
-    for (const BlockAccess& a : t.accesses) smallest = std::min(smallest, a.bytes);
+    for (const BlockAccess& a : t.accesses) largest = std::max(largest, a.bytes);
   }
   std::vector<uint64_t> out;
   if (most == 0) return out;
-  double lo = static_cast<double>(std::max<uint64_t>(smallest, 1)), hi = static_cast<double>(most);
+  double lo = real(std::min(largest, most)), hi = real(most);
   constexpr int kSteps = 20;
   for (int i = 0; i <= kSteps; ++i)
     out.push_back(static_cast<uint64_t>(lo * std::pow(hi / lo, i / double{kSteps})));
