@@ -8,6 +8,7 @@ namespace boxwood {
 using Command = std::function<int()>;
 
 Command add_render_command(CLI::App& app);
+Command add_merge_command(CLI::App& app);
 Command add_info_command(CLI::App& app);
 Command add_build_command(CLI::App& app);
 Command add_bench_command(CLI::App& app);

@@ -1,4 +1,4 @@
-// boxwood: one binary, subcommands render, info (and build, serve, bench).
+// boxwood: one binary, subcommands render, merge, info, build, serve, bench.
 #include <malloc.h>
 
 #include <cstdio>
@@ -23,6 +23,8 @@ int main(int argc, char** argv) {
   auto render = boxwood::add_render_command(app);
   auto info = boxwood::add_info_command(app);
   commands = {{app.get_subcommand("render"), render}, {app.get_subcommand("info"), info}};
+  auto merge = boxwood::add_merge_command(app);
+  commands.emplace_back(app.get_subcommand("merge"), merge);
   auto build = boxwood::add_build_command(app);
   commands.emplace_back(app.get_subcommand("build"), build);
   auto bench = boxwood::add_bench_command(app);

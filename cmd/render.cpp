@@ -6,14 +6,18 @@
 #include <memory>
 #include <stdexcept>
 
-#include "core/render.h"
 #include "base/atomic_file.h"
-#include "frontend/parse_values.h"
+#include "base/fingerprint.h"
 #include "cmd/commands.h"
-#include "imageio/image_io.h"
+#include "core/render.h"
+#include "frontend/band_render.h"
+#include "frontend/parse_values.h"
 #include "frontend/render_request.h"
 #include "frontend/source.h"
 #include "frontend/stats_json.h"
+#include "imageio/image_io.h"
+#include "imageio/image_writer.h"
+#include "imageio/shard_file.h"
 
 namespace boxwood {
 
@@ -21,18 +25,32 @@ namespace {
 
 struct RenderArgs {
   std::string source, output, view, eye, look, up, size = "640x480", stats, tiles, window;
-  double fov = 0, lod = 0, tol = 0.5, cache_mb = 0;
+  double fov = 0, lod = 0, tol = 0.5, cache_mb = 0, band_mb = 256;
   bool fov_given = false;  // --fov 0 is a bad value, not "no --fov"
   bool discard_expansions = false;
   std::string order = "tiles";
   int spp = 1, threads = 0;
 };
 
-void check_writable(const std::string& path) {
+// A shard only needs its folder; the image needs its encoder too.
+void check_writable(const std::string& path, bool shard) {
   if (!supported_image_path(path))
     throw std::invalid_argument(path + ": unsupported image type (use .png, .jpg, .exr or .tif)");
   check_destination(path);
-  prepare_image_output(path);
+  if (!shard) prepare_image_output(path);
+}
+
+// What a shard's pixels depend on, from the command line alone (so a finished
+// shard is recognised without opening the scene): the source and its file,
+// the view and image flags, and the binary. Equivalent spellings of one view
+// are different jobs, which only costs a render.
+uint64_t job_of(const RenderArgs& a) {
+  Fingerprint f;
+  f.add(std::string_view("boxwood-render-1")).add(a.source).add_file(a.source);
+  f.add_file("/proc/self/exe");
+  for (const std::string* s : {&a.view, &a.eye, &a.look, &a.up, &a.size, &a.window}) f.add(*s);
+  f.add(a.fov_given ? a.fov : -1.0).add(a.lod).add(a.tol).add(static_cast<uint64_t>(a.spp));
+  return f.value();
 }
 
 View pick_view(const Scene& scene, const RenderArgs& a) {
@@ -86,9 +104,30 @@ int run_render(const RenderArgs& a) {
   if (a.tol <= 0) throw std::invalid_argument("--tol must be > 0");
   if (a.threads < 0) throw std::invalid_argument("--threads must be >= 0");
   TileSubset tiles = a.tiles.empty() ? TileSubset{} : parse_tile_subset("--tiles", a.tiles);
+  const bool sharded = tiles.count > 1;
+  const bool scattered = a.order == "scattered";
+  if (sharded && scattered)
+    throw std::invalid_argument("--order scattered renders whole images only (not with --tiles)");
+  uint64_t band_bytes = megabytes("--band-mb", a.band_mb);
+  if (band_bytes == 0) throw std::invalid_argument("--band-mb must be more than 0");
   WorkingSetOptions cache{.budget_bytes = megabytes("--cache-mb", a.cache_mb),
                           .keep_expansions = !a.discard_expansions};
-  check_writable(a.output);
+  check_writable(a.output, sharded);
+
+  // A re-submitted job renders only the shards that are not done.
+  ShardHeader shard{size.w, size.h, tiles.index, tiles.count, sharded ? job_of(a) : 0};
+  if (sharded) {
+    std::string path = shard_path(a.output, tiles.index, tiles.count), why;
+    ShardState state = shard_state(path, shard, &why);
+    if (state == ShardState::Complete) {
+      std::fprintf(stderr, "boxwood render: %s is complete; not rendering it again\n",
+                   path.c_str());
+      return 0;
+    }
+    if (state != ShardState::Missing)
+      std::fprintf(stderr, "boxwood render: %s is %s; rendering it again\n", path.c_str(),
+                   why.c_str());
+  }
 
   Scene scene = open_source(a.source, cache);
   View view = pick_view(scene, a);
@@ -108,10 +147,22 @@ int run_render(const RenderArgs& a) {
     throw std::invalid_argument(std::string("--window: ") + e.what());
   }
   s.tiles = tiles;
-  s.scattered = a.order == "scattered";
+  s.scattered = scattered;
   if (::isatty(STDERR_FILENO)) s.progress = progress_bar;
-  RenderResult r = render(scene, view, s);
-  write_image(r.image, a.output);
+  // Scattered pixels span the whole image: one band.
+  const int rows = scattered ? s.height : band_rows(s.width, s.height, band_bytes);
+  RenderResult r;
+  if (sharded) {
+    ShardWriter out(a.output, shard);
+    r = render_in_bands(scene, view, s, rows,
+                        [&](const RenderResult& band, int y0) { out.write_band(band.image, y0); });
+    out.finish();
+  } else {
+    ImageWriter out(a.output, s.width, s.height);
+    r = render_in_bands(scene, view, s, rows,
+                        [&](const RenderResult& band, int) { out.write_rows(band.image); });
+    out.finish();
+  }
   if (!a.stats.empty()) {
     std::ofstream out(a.stats);
     out << stats_json(scene, r, s).dump(2) << "\n";
@@ -144,7 +195,12 @@ Command add_render_command(CLI::App& app) {
               "Re-expand procedural surfaces for every ray (measures coherence)");
   c->add_option("--threads", a->threads, "Worker threads (0: all cores)");
   c->add_option("--stats", a->stats, "Write the render's stats JSON here");
-  c->add_option("--tiles", a->tiles, "Render only shard I of N (tile index % N == I)");
+  c->add_option("--tiles", a->tiles,
+                "Render only shard I of N (the 32x32 tiles t with t % N == I) into "
+                "OUTPUT.shard-I-of-N; skipped if that is complete; `boxwood merge` joins them");
+  c->add_option("--band-mb", a->band_mb,
+                "Pixels held at once, MB: a larger image is rendered and written in bands of rows")
+      ->capture_default_str();
   c->add_option("--order", a->order, "Pixel order: tiles, or scattered (defeats coherence)")
       ->check(CLI::IsMember({"tiles", "scattered"}))
       ->capture_default_str();

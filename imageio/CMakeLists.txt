@@ -1,9 +1,12 @@
 # Image files. PNG through libpng; every other format through OpenImageIO, in
 # a module loaded on first use (imageio/oiio_codec.h), so a process that
 # writes only PNG never maps OpenImageIO's ~240 libraries.
-add_library(boxwood_imageio image_io.cpp png_codec.cpp oiio_codec.cpp)
+# Shard files of split renders, compressed by zlib.
+find_package(ZLIB REQUIRED)
+add_library(boxwood_imageio image_io.cpp image_writer.cpp png_codec.cpp oiio_codec.cpp
+  shard_file.cpp)
 boxwood_target(boxwood_imageio)
-target_link_libraries(boxwood_imageio PUBLIC boxwood_core PRIVATE PNG::PNG ${CMAKE_DL_LIBS})
+target_link_libraries(boxwood_imageio PUBLIC boxwood_core PRIVATE PNG::PNG ZLIB::ZLIB ${CMAKE_DL_LIBS})
 add_library(boxwood_oiio MODULE oiio_module.cpp)
 boxwood_target(boxwood_oiio)
 target_link_libraries(boxwood_oiio PRIVATE PkgConfig::OIIO)

@@ -1,11 +1,15 @@
-// Writing images through OpenImageIO. 8-bit formats get the sRGB transfer
-// curve; EXR and float TIFF keep linear light.
+// Image files: the formats, whole images to memory or to a file (through
+// imageio/image_writer.h), and reading any image back.
 #pragma once
 #include <string>
 
 #include "core/image.h"
 
 namespace boxwood {
+
+// The extension of `path`, lower case, "jpeg" as "jpg" and "tiff" as "tif"
+// ("" when it has none).
+std::string image_extension(const std::string& path);
 
 // True for the extensions we write: .png .jpg .jpeg .exr .tif .tiff.
 bool supported_image_path(const std::string& path);

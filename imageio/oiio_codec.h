@@ -17,12 +17,23 @@ struct DecodedImage {
   std::vector<float> rgb;
 };
 
+// An image being written through OpenImageIO, rows top to bottom.
+struct OiioWriter;
+
 // The module's entry points. Failures throw std::runtime_error.
 struct OiioCodec {
-  // The file's bytes in format `ext` ("jpg", "exr", "tif"): from 8-bit
-  // samples (srgb8, for jpg) or linear floats (otherwise); one is null.
-  std::string (*encode)(int width, int height, const uint8_t* srgb8, const float* linear,
-                        const std::string& ext);
+  // A writer of format `ext` ("jpg", "exr", "tif") to the file at `path`, or
+  // to memory when `path` is empty; samples are 8-bit sRGB (srgb8, for jpg)
+  // or linear floats.
+  OiioWriter* (*open)(const std::string& path, const std::string& ext, int width, int height,
+                      bool srgb8);
+  // The next `rows` rows, 3 samples a pixel: 8-bit (srgb8) or floats.
+  void (*write_rows)(OiioWriter* w, int rows, const uint8_t* srgb8, const float* linear);
+  // Ends the image and frees the writer: the file's bytes when it was written
+  // to memory (empty otherwise). Frees it on failure too.
+  std::string (*close)(OiioWriter* w);
+  // Frees an unfinished writer (no throw).
+  void (*abandon)(OiioWriter* w);
   DecodedImage (*read)(const std::string& path);
 };
 

@@ -2,28 +2,59 @@
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
+#include <memory>
 #include <stdexcept>
 
 #include "imageio/oiio_codec.h"
 
+// Declared in oiio_codec.h; only the module knows what it holds. The output
+// is destroyed before the proxy it writes to.
+struct boxwood::OiioWriter {
+  std::vector<unsigned char> bytes;  // when written to memory
+  std::unique_ptr<OIIO::Filesystem::IOVecOutput> memory;
+  std::unique_ptr<OIIO::ImageOutput> out;
+  OIIO::TypeDesc type;
+  int next_row = 0;
+};
+
 namespace boxwood {
 namespace {
 
-std::string encode(int width, int height, const uint8_t* srgb8, const float* linear,
-                   const std::string& ext) {
-  std::vector<unsigned char> buf;
-  OIIO::Filesystem::IOVecOutput vec(buf);
-  std::string name = "x." + ext;
-  auto out = OIIO::ImageOutput::create(name);
-  if (!out) throw std::runtime_error("no encoder for ." + ext + ": " + OIIO::geterror());
-  out->set_ioproxy(&vec);
-  OIIO::ImageSpec spec(width, height, 3, srgb8 ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::FLOAT);
+OiioWriter* open(const std::string& path, const std::string& ext, int width, int height,
+                 bool srgb8) {
+  auto w = std::make_unique<OiioWriter>();
+  std::string name = path.empty() ? "x." + ext : path;
+  w->out = OIIO::ImageOutput::create("x." + ext);
+  if (!w->out) throw std::runtime_error("no encoder for ." + ext + ": " + OIIO::geterror());
+  if (path.empty()) {
+    w->memory = std::make_unique<OIIO::Filesystem::IOVecOutput>(w->bytes);
+    w->out->set_ioproxy(w->memory.get());
+  }
+  w->type = srgb8 ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::FLOAT;
+  OIIO::ImageSpec spec(width, height, 3, w->type);
   if (ext == "exr") spec.attribute("compression", "zip");
-  if (!out->open(name, spec)) throw std::runtime_error(out->geterror());
-  bool ok = srgb8 ? out->write_image(OIIO::TypeDesc::UINT8, srgb8)
-                  : out->write_image(OIIO::TypeDesc::FLOAT, linear);
-  if (!ok || !out->close()) throw std::runtime_error(out->geterror());
-  return std::string(buf.begin(), buf.end());
+  // No time stamp: the same pixels make the same file, whenever and however
+  // they were rendered (a merge of shards equals a single render, byte for byte).
+  spec.attribute("DateTime", "");
+  if (!w->out->open(name, spec)) throw std::runtime_error(w->out->geterror());
+  return w.release();
+}
+
+void write_rows(OiioWriter* w, int rows, const uint8_t* srgb8, const float* linear) {
+  const void* data = srgb8 ? static_cast<const void*>(srgb8) : static_cast<const void*>(linear);
+  if (!w->out->write_scanlines(w->next_row, w->next_row + rows, 0, w->type, data))
+    throw std::runtime_error(w->out->geterror());
+  w->next_row += rows;
+}
+
+std::string close(OiioWriter* raw) {
+  std::unique_ptr<OiioWriter> w(raw);
+  if (!w->out->close()) throw std::runtime_error(w->out->geterror());
+  return std::string(w->bytes.begin(), w->bytes.end());
+}
+
+void abandon(OiioWriter* w) {
+  delete w;
 }
 
 DecodedImage read(const std::string& path) {
@@ -49,7 +80,7 @@ DecodedImage read(const std::string& path) {
 const OiioCodec* make_codec() {
   OIIO::attribute("threads", 1);
   OIIO::attribute("exr_threads", -1);
-  static const OiioCodec codec{encode, read};
+  static const OiioCodec codec{open, write_rows, close, abandon, read};
   return &codec;
 }
 

@@ -1,10 +1,12 @@
-// PNG through libpng's simplified API: the format of every tile the service
-// sends and the default of `render`, so it is coded here rather than through
-// OpenImageIO, whose dependency tree costs half a second of dynamic linking
-// at every process start (docs/ARCHITECTURE.md, "Image files").
+// PNG through libpng: the format of every tile the service sends and the
+// default of `render`, so it is coded here rather than through OpenImageIO,
+// whose dependency tree costs half a second of dynamic linking at every
+// process start (docs/ARCHITECTURE.md, "Image files").
 #pragma once
 #include <cstdint>
+#include <functional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace boxwood {
@@ -13,6 +15,37 @@ namespace boxwood {
 struct Rgb8 {
   int width = 0, height = 0;
   std::vector<uint8_t> px;  // 3 bytes per pixel
+};
+
+// A PNG (8-bit RGB, sRGB) encoded a row at a time, top to bottom, its bytes
+// handed to `sink` as they come: an image file larger than memory is written
+// without holding it, and a tile in memory is the same bytes as a file of the
+// same pixels (one encoder serves both).
+class PngRowWriter {
+ public:
+  // Receives the file's bytes in order; throws std::runtime_error to fail.
+  using Sink = std::function<void(std::string_view)>;
+  PngRowWriter(int width, int height, Sink sink);
+  ~PngRowWriter();
+  PngRowWriter(const PngRowWriter&) = delete;
+  PngRowWriter& operator=(const PngRowWriter&) = delete;
+
+  // The next row: width * 3 bytes. Throws std::runtime_error.
+  void write_row(const uint8_t* rgb);
+  // After the last row: the end of the file. Throws std::runtime_error.
+  void finish();
+
+ private:
+  struct Callbacks;  // libpng's, in the .cpp
+  friend struct Callbacks;
+  bool start(int width, int height);
+  void release();
+  [[noreturn]] void fail();
+
+  void* png_ = nullptr;   // png_structp
+  void* info_ = nullptr;  // png_infop
+  Sink sink_;
+  std::string error_;
 };
 
 // The PNG file's bytes. Throws std::runtime_error on failure.

@@ -6,21 +6,9 @@
 #include <string>
 #include <string_view>
 
+#include "base/fingerprint.h"
+
 namespace boxwood {
-
-// FNV-1a, 64 bits, over typed fields (each field is length- or size-delimited,
-// so ("ab", "c") and ("a", "bc") differ).
-class Fingerprint {
- public:
-  Fingerprint& add(std::string_view s);
-  Fingerprint& add(uint64_t v);
-  Fingerprint& add(double v);  // by its bits: -0 and 0 differ, as they may in a render
-  uint64_t value() const { return h_; }
-
- private:
-  void bytes(const void* p, size_t n);
-  uint64_t h_ = 0xcbf29ce484222325ull;
-};
 
 // "\"<16 hex digits>-g<generation>\"": only hex digits and fixed characters,
 // so it is safe as a header value whatever the request held.
