@@ -1,8 +1,11 @@
 // boxwood serve: the tile service, the viewer and the structure editor.
 #include <pthread.h>
 #include <signal.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -11,14 +14,19 @@
 #include <stdexcept>
 #include <thread>
 
-#include "scenes/builtin.h"
 #include "cmd/commands.h"
 #include "frontend/parse_values.h"
+#include "scenes/builtin.h"
 #include "service/http_service.h"
 
 namespace boxwood {
 
 namespace {
+
+bool valid_replica_char(char c) {
+  return std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == ':' ||
+         c == '-';
+}
 
 struct ServeArgs {
   std::vector<std::string> sources;
@@ -43,8 +51,21 @@ std::string read_token(const std::string& path) {
   return token;
 }
 
+// This machine's name, as a header value may hold it.
+std::string host_name() {
+  char h[256] = {};
+  if (::gethostname(h, sizeof h - 1) != 0) return "host";
+  std::string name = h;
+  for (char& c : name)
+    if (!valid_replica_char(c)) c = '-';
+  return name.empty() ? "host" : name;
+}
+
 void check(ServeArgs& a) {
   ServeLimits& l = a.options.limits;
+  const std::string& r = a.options.replica;
+  if (r.size() > 64 || !std::all_of(r.begin(), r.end(), valid_replica_char))
+    throw std::invalid_argument("--replica must be at most 64 of A-Z a-z 0-9 . _ : -");
   a.options.cache.budget_bytes = megabytes("--cache-mb", a.cache_mb);
   l.tile_cache_bytes = megabytes("--tile-cache-mb", a.tile_cache_mb);
   if (a.port < 0 || a.port > 65535) throw std::invalid_argument("--port must be from 0 to 65535");
@@ -79,13 +100,14 @@ int run_serve(ServeArgs a) {
     for (const std::string& name : builtin_names()) a.sources.push_back("builtin:" + name);
   for (const std::string& s : a.sources) registry.add(s, a.options.cache);
 
-  ServiceState state(registry, a.options);
   httplib::Server server;
-  configure_server(server, state);
   int port = a.port == 0 ? server.bind_to_any_port(a.host)
                          : (server.bind_to_port(a.host, a.port) ? a.port : -1);
   if (port < 0)
     throw std::runtime_error("cannot listen on " + a.host + ":" + std::to_string(a.port));
+  if (a.options.replica.empty()) a.options.replica = host_name() + ":" + std::to_string(port);
+  ServiceState state(registry, a.options);
+  configure_server(server, state);
 
   std::atomic<bool> finished{false};
   std::thread stopper([&] {
@@ -141,6 +163,9 @@ Command add_serve_command(CLI::App& app) {
       ->capture_default_str();
   c->add_option("--lod", a->options.tile_lod_px, "Resolution clipping of tiles, pixels (0: exact)")
       ->capture_default_str();
+  c->add_option("--replica", a->options.replica,
+                "This server's name in the X-Boxwood-Replica header of every answer (default: "
+                "HOSTNAME:PORT)");
   c->add_option("--leaflet-dir", a->options.leaflet_dir, "Where libjs-leaflet's files are")
       ->capture_default_str();
   c->footer("Limits: request bodies " + std::to_string(l.max_body_bytes) + " bytes, images " +

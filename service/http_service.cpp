@@ -126,8 +126,11 @@ void configure_server(httplib::Server& server, ServiceState& st) {
   server.set_keep_alive_timeout(lim.keep_alive_s);
   server.set_keep_alive_max_count(static_cast<size_t>(lim.keep_alive_max));
   server.set_tcp_nodelay(true);
-  // Only fixed headers: nothing from a request is ever copied into one.
-  server.set_default_headers({{"X-Content-Type-Options", "nosniff"}});
+  // Only fixed headers: nothing from a request is ever copied into one. The
+  // replica's name tells, behind a load balancer, who made the answer.
+  httplib::Headers fixed = {{"X-Content-Type-Options", "nosniff"}};
+  if (!st.options.replica.empty()) fixed.emplace("X-Boxwood-Replica", st.options.replica);
+  server.set_default_headers(fixed);
 
   server.set_pre_routing_handler([&st](const httplib::Request& req, httplib::Response& res) {
     return check_request(st, req, res);

@@ -2,6 +2,7 @@
 
 #include "core/terminal.h"
 #include "service/http_util.h"
+#include "service/store_copy_edit.h"
 #include "store/store_error.h"
 
 namespace boxwood {
@@ -61,12 +62,12 @@ NodeId node_id(const std::string& text, const Scene& scene) {
 }
 
 void get_root(ServiceState& st, const httplib::Request& req, httplib::Response& res) {
-  auto r = st.scenes.read(req.matches[1]);
-  if (!r) throw HttpError(404, "no scene '" + std::string(req.matches[1]) + "'");
-  const Scene& s = *r->served->scene;
+  auto served = st.scenes.find(req.matches[1]);
+  if (!served) throw HttpError(404, "no scene '" + std::string(req.matches[1]) + "'");
+  const Scene& s = *served->scene;
   send_json(res, 200,
             {{"generation", s.generation},
-             {"editable", st.editable(*r->served)},
+             {"editable", st.editable(*served)},
              {"root",
               {{"child", s.root.child},
                {"to_child", affine_json(s.root.to_child)},
@@ -74,21 +75,19 @@ void get_root(ServiceState& st, const httplib::Request& req, httplib::Response& 
 }
 
 void get_node(ServiceState& st, const httplib::Request& req, httplib::Response& res) {
-  auto r = st.scenes.read(req.matches[1]);
-  if (!r) throw HttpError(404, "no scene '" + std::string(req.matches[1]) + "'");
-  const Scene& s = *r->served->scene;
+  auto served = st.scenes.find(req.matches[1]);
+  if (!served) throw HttpError(404, "no scene '" + std::string(req.matches[1]) + "'");
+  const Scene& s = *served->scene;
   NodeId id = node_id(req.matches[2], s);
   NodePtr n;
   try {
     n = s.nodes->get(id);
   } catch (const std::exception&) {
-    throw HttpError(404,
-                    "scene '" + r->served->name + "' has no node " + std::string(req.matches[2]));
+    throw HttpError(404, "scene '" + served->name + "' has no node " + std::string(req.matches[2]));
   }
   // A deleted node's slot (store_edit.h) is no node.
   if (n->kind == NodeKind::Interior && n->edges.empty())
-    throw HttpError(404,
-                    "scene '" + r->served->name + "' has no node " + std::string(req.matches[2]));
+    throw HttpError(404, "scene '" + served->name + "' has no node " + std::string(req.matches[2]));
   json j = node_json(id, *n);
   j["generation"] = s.generation;
   send_json(res, 200, j);
@@ -162,8 +161,8 @@ void require_token(const ServiceState& st, const httplib::Request& req) {
                                                          : "missing Authorization: Bearer <token>");
 }
 
-// One edit: the token checked, the scene held alone, the store changed in one
-// transaction, the scene opened again and published. Returns the generation.
+// One edit: the token checked, the store's copy changed in one transaction
+// and put in its place, the scene opened again. Returns the generation.
 template <class Fn>
 uint64_t edit(ServiceState& st, const httplib::Request& req, Fn&& fn) {
   require_token(st, req);
@@ -173,25 +172,16 @@ uint64_t edit(ServiceState& st, const httplib::Request& req, Fn&& fn) {
   if (!served->is_store)
     throw HttpError(409,
                     "scene '" + name + "' is not a store: `boxwood build` it and serve the .db");
-  std::unique_lock lock(*served->guard);
-  StoreEditor* editor;
-  {
-    std::lock_guard l(st.editors_mutex);
-    auto& e = st.editors[name];
-    if (!e) e = std::make_unique<StoreEditor>(served->source);
-    editor = e.get();
-  }
+  std::lock_guard lock(st.edit_mutex);
   try {
-    fn(*editor);
+    edit_store_copy(served->source, fn);
   } catch (const EditError& e) {
     int status = e.kind == EditError::Kind::NotFound   ? 404
                  : e.kind == EditError::Kind::Conflict ? 409
                                                        : 400;
     throw HttpError(status, e.what());
   }
-  st.scenes.publish(name,
-                    std::make_shared<const Scene>(open_source(served->source, served->cache)));
-  return st.scenes.find(name)->scene->generation;
+  return st.scenes.reopen(name)->scene->generation;
 }
 
 NodeId path_id(const httplib::Request& req) {

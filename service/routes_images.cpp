@@ -3,9 +3,9 @@
 #include <atomic>
 
 #include "core/camera.h"
+#include "imageio/image_io.h"
 #include "service/etag.h"
 #include "service/http_util.h"
-#include "imageio/image_io.h"
 #include "service/tile_math.h"
 
 namespace boxwood {
@@ -47,11 +47,11 @@ Clock::time_point deadline_after(double seconds) {
          std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
 }
 
-// The scene held for reading until the answer is made (scene_guard.h).
-std::unique_ptr<ReadLockedScene> read_scene(ServiceState& st, const std::string& name) {
-  auto r = st.scenes.read(name);
-  if (!r) throw HttpError(404, "no scene '" + name + "'");
-  return r;
+// The scene's snapshot, held until the answer is made.
+std::shared_ptr<const ServedScene> read_scene(ServiceState& st, const std::string& name) {
+  auto s = st.scenes.find(name);
+  if (!s) throw HttpError(404, "no scene '" + name + "'");
+  return s;
 }
 
 Bytes render_bytes(ServiceState& st, const ImageJob& j, Clock::time_point deadline) {
@@ -97,6 +97,10 @@ void answer(ServiceState& st, const httplib::Request& req, httplib::Response& re
   std::string etag = etag_of(j);
   res.set_header("ETag", etag);
   res.set_header("Cache-Control", "no-cache");  // revalidate: an edit may change any tile
+  // The same for nginx in front of replicas (docker/nginx.conf.in), which
+  // takes no-cache for "do not store": store it, stale at once, so that every
+  // use is revalidated by this ETag.
+  res.set_header("X-Accel-Expires", "@1");
   if (req.has_header("If-None-Match") &&
       etag_matches(req.get_header_value("If-None-Match"), etag)) {
     res.status = 304;
@@ -118,8 +122,7 @@ void tile(ServiceState& st, const httplib::Request& req, httplib::Response& res)
   auto deadline = deadline_after(st.options.limits.render_deadline_s);
   Query q(req, {});
   ImageJob j;
-  auto reader = read_scene(st, req.matches[1]);
-  j.served = reader->served;
+  j.served = read_scene(st, req.matches[1]);
   const std::string view_name = req.matches[2];
   const View* view = find_view(*j.served->scene, view_name);
   if (!view) throw HttpError(404, no_such_view(*j.served->scene, view_name));
@@ -144,8 +147,7 @@ void any_view(ServiceState& st, const httplib::Request& req, httplib::Response& 
   const ServeLimits& lim = st.options.limits;
   Query q(req, {"view", "eye", "look", "up", "fov", "w", "h", "spp", "lod"});
   ImageJob j;
-  auto reader = read_scene(st, req.matches[1]);
-  j.served = reader->served;
+  j.served = read_scene(st, req.matches[1]);
   ViewChoice c;
   c.name = q.text("view").value_or("");
   c.eye = q.vec3("eye");

@@ -3,6 +3,7 @@
 #include <sys/stat.h>
 
 #include <cctype>
+#include <cstdio>
 #include <stdexcept>
 
 #include "base/paths.h"
@@ -12,13 +13,32 @@ namespace boxwood {
 
 namespace {
 
-// Size and modification time of a file (zeros when it is not one).
-void file_identity(const std::string& path, Fingerprint* f) {
-  struct stat st {};
-  if (::stat(path.c_str(), &st) != 0) st = {};
-  f->add(static_cast<uint64_t>(st.st_size))
-      .add(static_cast<uint64_t>(st.st_mtim.tv_sec))
-      .add(static_cast<uint64_t>(st.st_mtim.tv_nsec));
+// The snapshot of `source` as its file is now. A store's file is the same
+// before and after it is opened, so the stamp (and the fingerprint made of
+// it) is that of the file the snapshot reads.
+std::shared_ptr<ServedScene> open_scene(const std::string& source, const WorkingSetOptions& cache) {
+  auto served = std::make_shared<ServedScene>();
+  served->source = source;
+  served->is_store =
+      source.rfind("builtin:", 0) != 0 && (is_sqlite_file(source) || source.ends_with(".db"));
+  served->cache = cache;
+  Fingerprint f;
+  f.add(std::string_view("boxwood-serve-1")).add(source).add_file("/proc/self/exe");
+  if (!served->is_store) {
+    served->scene = std::make_shared<const Scene>(open_source(source, cache));
+    served->fingerprint = f.add_file(source).value();
+    return served;
+  }
+  for (int attempt = 0;; ++attempt) {
+    served->file = stamp_of(source);
+    served->scene = std::make_shared<const Scene>(open_source(source, cache));
+    if (stamp_of(source) == served->file) break;
+    if (attempt == 3) throw std::runtime_error(source + ": replaced again and again while opened");
+  }
+  // Not the device or inode: replicas on other machines see other numbers.
+  f.add(served->file.size).add(static_cast<uint64_t>(served->file.mtime_ns));
+  served->fingerprint = f.value();
+  return served;
 }
 
 std::string default_name(const std::string& source) {
@@ -37,6 +57,14 @@ std::string default_name(const std::string& source) {
 }
 
 }  // namespace
+
+FileStamp stamp_of(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return {};
+  return {static_cast<uint64_t>(st.st_dev), static_cast<uint64_t>(st.st_ino),
+          static_cast<uint64_t>(st.st_size),
+          static_cast<int64_t>(st.st_mtim.tv_sec) * 1000000000 + st.st_mtim.tv_nsec};
+}
 
 bool valid_scene_name(const std::string& name) {
   if (name.empty() || name.size() > 64) return false;
@@ -57,18 +85,7 @@ void SceneRegistry::add(const std::string& arg, const WorkingSetOptions& cache) 
       source = arg.substr(eq + 1);
     }
   }
-  auto served = std::make_shared<ServedScene>();
-  served->source = source;
-  served->scene = std::make_shared<const Scene>(open_source(source, cache));
-  served->cache = cache;
-  served->is_store =
-      source.rfind("builtin:", 0) != 0 && (is_sqlite_file(source) || source.ends_with(".db"));
-  served->guard = std::make_shared<SceneGuard>();
-  Fingerprint f;
-  f.add(std::string_view("boxwood-serve-1")).add(source);
-  file_identity(source, &f);
-  file_identity("/proc/self/exe", &f);
-  served->fingerprint = f.value();
+  auto served = open_scene(source, cache);
 
   std::lock_guard lock(mutex_);
   if (name.empty()) {
@@ -82,36 +99,64 @@ void SceneRegistry::add(const std::string& arg, const WorkingSetOptions& cache) 
   scenes_[name] = std::move(served);
 }
 
-std::shared_ptr<const ServedScene> SceneRegistry::find(const std::string& name) const {
+std::shared_ptr<const ServedScene> SceneRegistry::current(const std::string& name) const {
   std::lock_guard lock(mutex_);
   auto it = scenes_.find(name);
   return it == scenes_.end() ? nullptr : it->second;
 }
 
-std::unique_ptr<ReadLockedScene> SceneRegistry::read(const std::string& name) const {
-  auto first = find(name);
-  if (!first) return nullptr;
-  auto r = std::make_unique<ReadLockedScene>();
-  r->guard = first->guard;
-  r->lock = std::shared_lock<SceneGuard>(*r->guard);
-  r->served = find(name);  // the snapshot no edit can replace while the lock is held
-  return r;
+std::shared_ptr<const ServedScene> SceneRegistry::find(const std::string& name) {
+  return fresh(current(name));
 }
 
-std::vector<std::shared_ptr<const ServedScene>> SceneRegistry::all() const {
-  std::lock_guard lock(mutex_);
+std::vector<std::shared_ptr<const ServedScene>> SceneRegistry::all() {
   std::vector<std::shared_ptr<const ServedScene>> out;
-  for (const auto& [name, s] : scenes_) out.push_back(s);
+  {
+    std::lock_guard lock(mutex_);
+    for (const auto& [name, s] : scenes_) out.push_back(s);
+  }
+  for (auto& s : out) s = fresh(s);
   return out;
 }
 
-void SceneRegistry::publish(const std::string& name, std::shared_ptr<const Scene> scene) {
+std::shared_ptr<const ServedScene> SceneRegistry::fresh(std::shared_ptr<const ServedScene> s) {
+  if (!s || !s->is_store || stamp_of(s->source) == s->file) return s;
+  std::lock_guard lock(reopen_mutex_);
+  s = current(s->name);  // perhaps opened again while this one waited
+  FileStamp now = stamp_of(s->source);
+  if (now == s->file) return s;
+  auto failed = failed_.find(s->name);
+  if (failed != failed_.end() && failed->second == now) return s;
+  try {
+    return open_again(*s);
+  } catch (const std::exception& e) {
+    // Keep serving what was open (its file is still readable) until the file
+    // changes again.
+    failed_[s->name] = now;
+    std::fprintf(
+        stderr,
+        "boxwood serve: scene '%s': cannot open %s again (%s); still serving generation %llu\n",
+        s->name.c_str(), s->source.c_str(), e.what(),
+        static_cast<unsigned long long>(s->scene->generation));
+    return s;
+  }
+}
+
+std::shared_ptr<const ServedScene> SceneRegistry::reopen(const std::string& name) {
+  auto s = current(name);
+  if (!s) throw std::invalid_argument("no scene '" + name + "'");
+  std::lock_guard lock(reopen_mutex_);
+  return open_again(*current(name));
+}
+
+// Under reopen_mutex_.
+std::shared_ptr<const ServedScene> SceneRegistry::open_again(const ServedScene& old) {
+  auto next = open_scene(old.source, old.cache);
+  next->name = old.name;
+  failed_.erase(old.name);
   std::lock_guard lock(mutex_);
-  auto it = scenes_.find(name);
-  if (it == scenes_.end()) throw std::invalid_argument("no scene '" + name + "'");
-  auto next = std::make_shared<ServedScene>(*it->second);
-  next->scene = std::move(scene);
-  it->second = std::move(next);
+  scenes_[old.name] = next;
+  return next;
 }
 
 void SceneRegistry::add_render(const std::string& name, const RenderResult& r) {

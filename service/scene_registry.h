@@ -1,19 +1,35 @@
 // The scenes one `boxwood serve` serves, by URL name. Each is a snapshot that
-// an edit replaces whole: a request takes the snapshot once and renders from
-// it, so it never sees half an edit.
+// is replaced whole: a request takes the snapshot once and renders from it,
+// so it never sees half an edit.
+//
+// A store may be changed by another process — the primary of a group of
+// replicas publishes each edit by renaming an edited copy over the store
+// (service/store_copy_edit.h). Every lookup compares the file the path names
+// now with the one the snapshot was opened from (device, inode, size, time);
+// when they differ the store is opened again and the new snapshot published.
+// A request arriving after the rename therefore sees the new generation (on
+// a local file system at once; over NFS within its attribute cache time,
+// `actimeo`), while renders under way finish on the old file, which stays
+// readable (store/node_store.h): no image mixes two generations.
 #pragma once
 #include <map>
 #include <memory>
 #include <mutex>
-#include <shared_mutex>
 #include <string>
 #include <vector>
 
 #include "core/render.h"
-#include "service/scene_guard.h"
 #include "frontend/source.h"
 
 namespace boxwood {
+
+// Which file a path named, as far as a reader can tell.
+struct FileStamp {
+  uint64_t device = 0, inode = 0, size = 0;
+  int64_t mtime_ns = 0;
+  bool operator==(const FileStamp&) const = default;
+};
+FileStamp stamp_of(const std::string& path);  // all zeros when there is no file
 
 struct ServedScene {
   std::string name;    // [A-Za-z0-9_-]+, unique
@@ -21,20 +37,12 @@ struct ServedScene {
   // The identity of what is rendered apart from the generation: the source,
   // its file's size and modification time, and the binary's; part of every
   // ETag, so a changed file or a rebuilt renderer never matches an old tag.
+  // Replicas opening the same file with the same binary agree on it.
   uint64_t fingerprint = 0;
   std::shared_ptr<const Scene> scene;
-  WorkingSetOptions cache;  // how it was opened, to open it again after an edit
-  bool is_store = false;  // a node store: the only kind the editor can change
-  // Shared by every snapshot of the scene (service/scene_guard.h).
-  std::shared_ptr<SceneGuard> guard;
-};
-
-// A scene held for reading: its guard held shared, then the snapshot taken,
-// so no edit can replace or rewrite it while this lives.
-struct ReadLockedScene {
-  std::shared_ptr<SceneGuard> guard;
-  std::shared_lock<SceneGuard> lock;
-  std::shared_ptr<const ServedScene> served;
+  WorkingSetOptions cache;  // how it was opened, to open it again
+  bool is_store = false;    // a node store: the only kind the editor can change
+  FileStamp file;           // a store's file when it was opened
 };
 
 // What the renders of one scene have cost, for /api/stats.
@@ -51,21 +59,30 @@ class SceneRegistry {
   // open_source throws, or std::invalid_argument for a bad NAME.
   void add(const std::string& arg, const WorkingSetOptions& cache);
 
-  std::shared_ptr<const ServedScene> find(const std::string& name) const;
-  // Null when there is no such scene. Blocks while the scene is being edited.
-  std::unique_ptr<ReadLockedScene> read(const std::string& name) const;
-  std::vector<std::shared_ptr<const ServedScene>> all() const;
+  // The current snapshot (a store's opened again first if its file was
+  // replaced), or null when there is no such scene.
+  std::shared_ptr<const ServedScene> find(const std::string& name);
+  std::vector<std::shared_ptr<const ServedScene>> all();
 
-  // Replaces the snapshot of scene `name` (after an edit).
-  void publish(const std::string& name, std::shared_ptr<const Scene> scene);
+  // Opens scene `name`'s store again and publishes it (after an edit).
+  // Throws what open_source throws.
+  std::shared_ptr<const ServedScene> reopen(const std::string& name);
 
   void add_render(const std::string& name, const RenderResult& r);
   RenderTotals totals(const std::string& name) const;
 
  private:
+  std::shared_ptr<const ServedScene> current(const std::string& name) const;
+  std::shared_ptr<const ServedScene> fresh(std::shared_ptr<const ServedScene> s);
+  std::shared_ptr<const ServedScene> open_again(const ServedScene& s);
+
   mutable std::mutex mutex_;
   std::map<std::string, std::shared_ptr<const ServedScene>> scenes_;
   std::map<std::string, RenderTotals> totals_;
+  // One opening at a time; a file that failed to open is not tried again
+  // until it changes.
+  std::mutex reopen_mutex_;
+  std::map<std::string, FileStamp> failed_;
 };
 
 // True for names of the form [A-Za-z0-9_-]{1,64}.

@@ -1,27 +1,26 @@
 // Everything the routes of one `boxwood serve` share.
 #pragma once
 #include <atomic>
-#include <map>
 #include <mutex>
 #include <string>
 
-#include "service/serve_limits.h"
 #include "service/metrics.h"
 #include "service/render_gate.h"
 #include "service/scene_registry.h"
+#include "service/serve_limits.h"
 #include "service/task_queue.h"
 #include "service/tile_cache.h"
-#include "store/store_edit.h"
 
 namespace boxwood {
 
 struct ServeOptions {
   ServeLimits limits;
   WorkingSetOptions cache;  // every scene's working set
-  int tile_spp = 1;        // samples per pixel of tiles
-  double tile_lod_px = 0;  // resolution clipping of tiles (0: exact)
+  int tile_spp = 1;         // samples per pixel of tiles
+  double tile_lod_px = 0;   // resolution clipping of tiles (0: exact)
   std::string leaflet_dir = "/usr/share/javascript/leaflet";
-  std::string token;  // the editor's bearer token; empty: the editor is off
+  std::string token;    // the editor's bearer token; empty: the editor is off
+  std::string replica;  // names this server in X-Boxwood-Replica
 };
 
 struct ServiceState {
@@ -40,9 +39,8 @@ struct ServiceState {
   // The connection queue while the server listens (cpp-httplib owns it).
   std::atomic<BoundedTaskQueue*> connections{nullptr};
   const Clock::time_point started = Clock::now();
-  // The structure editor's writers, one per edited store, opened on first use.
-  std::mutex editors_mutex;
-  std::map<std::string, std::unique_ptr<StoreEditor>> editors;
+  // One edit at a time (each copies its store: service/store_copy_edit.h).
+  std::mutex edit_mutex;
   bool editable(const ServedScene& s) const { return s.is_store && !options.token.empty(); }
 };
 

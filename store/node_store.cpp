@@ -1,5 +1,7 @@
 #include "store/node_store.h"
 
+#include <sys/stat.h>
+
 #include <cstring>
 #include <fstream>
 #include <map>
@@ -49,6 +51,15 @@ uint64_t check_file(const std::string& path) {
   return size;
 }
 
+// The file `path` names now, or false when it names none.
+bool file_id(const std::string& path, uint64_t* device, uint64_t* inode) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return false;
+  *device = static_cast<uint64_t>(st.st_dev);
+  *inode = static_cast<uint64_t>(st.st_ino);
+  return true;
+}
+
 }  // namespace
 
 // One read-only connection and its prepared cluster query; used by one thread
@@ -59,6 +70,9 @@ class NodeStore::Connection {
       : db_(path, OpenMode::Immutable) {
     db_.exec("PRAGMA cache_size=-" + std::to_string(o.page_cache_kib));
     if (o.mmap) db_.exec("PRAGMA mmap_size=" + std::to_string(file_bytes));
+    // Reads the schema: the file is open from here on, whatever its path
+    // names later.
+    Statement(db_, "SELECT 1 FROM meta LIMIT 1").step();
   }
 
   Database& db() { return db_; }
@@ -91,17 +105,28 @@ class NodeStore::Connection {
 
 NodeStore::NodeStore(std::string path, NodeStoreOptions options)
     : path_(std::move(path)), options_(options) {
-  uint64_t bytes = check_file(path_);
-  auto c = std::make_unique<Connection>(path_, options_, bytes);
-  std::map<std::string, std::string> rows;
-  try {
-    Statement s(c->db(), "SELECT key, value FROM meta");
-    while (s.step()) rows[std::string(s.column_blob(0))] = std::string(s.column_blob(1));
-  } catch (const StoreError& e) {
-    if (std::strstr(e.what(), "no such table"))
-      throw StoreError(path_ + ": not a Boxwood store (it has no meta table)");
-    throw;
+  // The path names the same file before and after the first connection
+  // opens it, so that file is the one the connection reads (a path never
+  // comes back to a file it has left: the file would need another name).
+  std::unique_ptr<Connection> c;
+  uint64_t bytes = 0;
+  for (int attempt = 0;; ++attempt) {
+    uint64_t dev = 0, ino = 0;
+    bool found = file_id(path_, &dev, &ino);
+    bytes = check_file(path_);
+    try {
+      c = std::make_unique<Connection>(path_, options_, bytes);
+    } catch (const StoreError& e) {
+      if (std::strstr(e.what(), "no such table"))
+        throw StoreError(path_ + ": not a Boxwood store (it has no meta table)");
+      throw;
+    }
+    if (found && file_id(path_, &device_, &inode_) && device_ == dev && inode_ == ino) break;
+    if (attempt == 3) throw StoreError(path_ + ": replaced again and again while being opened");
   }
+  std::map<std::string, std::string> rows;
+  Statement s(c->db(), "SELECT key, value FROM meta");
+  while (s.step()) rows[std::string(s.column_blob(0))] = std::string(s.column_blob(1));
   scene_ = scene_from_meta(rows, path_, &layout_);
   file_bytes_ = bytes;
   pool_.push_back(std::move(c));
@@ -109,21 +134,44 @@ NodeStore::NodeStore(std::string path, NodeStoreOptions options)
 
 NodeStore::~NodeStore() = default;
 
+bool NodeStore::still_the_file() const {
+  uint64_t dev = 0, ino = 0;
+  return file_id(path_, &dev, &ino) && dev == device_ && ino == inode_;
+}
+
 std::unique_ptr<NodeStore::Connection> NodeStore::borrow() {
-  {
-    std::lock_guard lock(pool_mutex_);
+  std::unique_lock lock(pool_mutex_);
+  for (;;) {
     if (!pool_.empty()) {
       auto c = std::move(pool_.back());
       pool_.pop_back();
       return c;
     }
+    if (!replaced_) {
+      // One more thread reading: a new connection, if its file is still ours.
+      lock.unlock();
+      std::unique_ptr<Connection> c;
+      try {
+        c = std::make_unique<Connection>(path_, options_, file_bytes_);
+      } catch (const StoreError&) {
+        if (still_the_file()) throw;  // our file, unreadable: a real error
+      }
+      if (c && still_the_file()) return c;
+      lock.lock();
+      replaced_ = true;
+      continue;  // one may have come back meanwhile
+    }
+    // The store was replaced: wait for one of the connections on our file.
+    returned_.wait(lock);
   }
-  return std::make_unique<Connection>(path_, options_, file_bytes_);  // one more thread reading
 }
 
 void NodeStore::give_back(std::unique_ptr<Connection> c) {
-  std::lock_guard lock(pool_mutex_);
-  pool_.push_back(std::move(c));
+  {
+    std::lock_guard lock(pool_mutex_);
+    pool_.push_back(std::move(c));
+  }
+  returned_.notify_one();
 }
 
 BlockRef NodeStore::locate(NodeId id) const {

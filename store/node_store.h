@@ -1,7 +1,15 @@
 // A store opened for rendering: read-only and immutable, its clusters read by
 // a small pool of SQLite connections that render threads borrow one at a time.
 // It is the working set's loader: a block is a cluster.
+//
+// It reads one file for its whole life: the one its path named when it was
+// opened. A store replaced by a rename (an edit published by a server, a new
+// `boxwood build`) is not read by an open NodeStore — a connection opened
+// later is checked to be on the same file, and refused if not — so a render
+// never mixes two versions; the new file is seen by opening the store again.
 #pragma once
+#include <condition_variable>
+#include <cstdint>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -42,11 +50,15 @@ class NodeStore final : public BlockLoader {
   class Connection;
   std::unique_ptr<Connection> borrow();
   void give_back(std::unique_ptr<Connection> c);
+  bool still_the_file() const;
 
   std::string path_;
   NodeStoreOptions options_;
   std::mutex pool_mutex_;
+  std::condition_variable returned_;
   std::vector<std::unique_ptr<Connection>> pool_;
+  uint64_t device_ = 0, inode_ = 0;  // the file read
+  bool replaced_ = false;            // the path names another file now
   Scene scene_;
   StoreLayout layout_;
   uint64_t file_bytes_ = 0;

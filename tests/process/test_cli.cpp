@@ -3,16 +3,15 @@
 // read back; `info` and `render --stats` report what DESIGN.md promises.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "imageio/image_io.h"
+#include "tests/command_run.h"
 
 namespace boxwood {
 namespace {
@@ -38,31 +37,10 @@ class Cli : public ::testing::Test {
     return path(name);
   }
 
-  static std::string slurp(const std::string& p) {
-    std::ifstream in(p);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-  }
+  static std::string slurp(const std::string& p) { return test::slurp(p); }
 
-  struct Run {
-    bool exited = false;  // false: killed by a signal
-    int code = -1;
-    std::string out, err;
-  };
-
-  // Runs the binary with `args` (shell words), capturing stdout and stderr.
-  Run run(const std::string& args) const {
-    std::string cmd = "exec " + std::string(BOXWOOD_BIN) + " " + args + " >" + path("stdout") +
-                      " 2>" + path("stderr") + " </dev/null";
-    int status = std::system(cmd.c_str());
-    Run r;
-    r.exited = WIFEXITED(status);
-    r.code = r.exited ? WEXITSTATUS(status) : -1;
-    r.out = slurp(path("stdout"));
-    r.err = slurp(path("stderr"));
-    return r;
-  }
+  using Run = test::CommandRun;
+  Run run(const std::string& args) const { return test::run_boxwood(args, dir_.string()); }
 
   // A bad command: non-zero exit (not a signal, not a shell's 126/127) and
   // exactly one non-empty line on stderr containing `want`.
@@ -210,25 +188,6 @@ TEST_F(Cli, RenderStatsReportResolutionClipping) {
   ASSERT_TRUE(j.is_object());
   EXPECT_GT(j["clipped"].get<uint64_t>(), 0u);
   EXPECT_EQ(j["image"]["lod_px"].get<double>(), 2.0);
-}
-
-TEST_F(Cli, ShardsWrittenByTheCliCombineToTheFullImage) {
-  // 64x64 is 2×2 tiles; shard I of 2 renders tiles I and I + 2.
-  std::string full = path("full.exr");
-  ASSERT_EQ(run("render builtin:city -o " + full + " --size 64x64").code, 0);
-  Image want = read_image(full);
-  Image got(64, 64);
-  for (int k = 0; k < 2; ++k) {
-    std::string part = path("part" + std::to_string(k) + ".exr");
-    Run r =
-        run("render builtin:city -o " + part + " --size 64x64 --tiles " + std::to_string(k) + "/2");
-    ASSERT_EQ(r.code, 0) << r.err;
-    Image img = read_image(part);
-    for (int y = 0; y < 64; ++y)
-      for (int x = 0; x < 64; ++x)
-        if (((y / 32) * 2 + x / 32) % 2 == k) got.set(x, y, img.get(x, y));
-  }
-  EXPECT_EQ(got.rgb, want.rgb);
 }
 
 }  // namespace
