@@ -7,7 +7,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD=${1:-build}
 SECS=${2:-15}
-BIN=$BUILD/server/boxwood
+BIN=$BUILD/bin/boxwood
 command -v wrk >/dev/null || { echo "wrk is missing: run tools/setup.sh" >&2; exit 1; }
 [ -x "$BIN" ] || { echo "$BIN is missing: build first" >&2; exit 1; }
 OUT=$(mktemp -d)

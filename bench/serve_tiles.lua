@@ -1,6 +1,7 @@
 -- wrk script for bench/serve_load.sh: walks the tiles of one zoom level of the
 -- city's default view (the central block, where the city is), each thread from
--- its own offset, so that concurrent requests rarely share a tile.
+-- its own offset (BW_THREADS threads spaced evenly over the tiles), so that
+-- concurrent requests do not share a tile until the whole set is walked.
 local z = tonumber(os.getenv("BW_ZOOM") or "5")
 local lo, hi = tonumber(os.getenv("BW_LO") or "8"), tonumber(os.getenv("BW_HI") or "24")
 local threads = 0
@@ -12,7 +13,8 @@ function setup(thread)
 end
 
 function init(args)
-  counter = (id or 0) * 97
+  local side = hi - lo
+  counter = (id or 0) * math.floor(side * side / tonumber(os.getenv("BW_THREADS") or "2"))
 end
 
 function request()

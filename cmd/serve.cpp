@@ -30,7 +30,7 @@ bool valid_replica_char(char c) {
 
 struct ServeArgs {
   std::vector<std::string> sources;
-  std::string host = "127.0.0.1", token_file;
+  std::string host = "127.0.0.1", token_file, replica;
   int port = 8080;
   double cache_mb = 0, tile_cache_mb = 64;  // as given; in bytes in options
   ServeOptions options;
@@ -63,7 +63,7 @@ std::string host_name() {
 
 void check(ServeArgs& a) {
   ServeLimits& l = a.options.limits;
-  const std::string& r = a.options.replica;
+  const std::string& r = a.replica;
   if (r.size() > 64 || !std::all_of(r.begin(), r.end(), valid_replica_char))
     throw std::invalid_argument("--replica must be at most 64 of A-Z a-z 0-9 . _ : -");
   a.options.cache.budget_bytes = megabytes("--cache-mb", a.cache_mb);
@@ -100,14 +100,14 @@ int run_serve(ServeArgs a) {
     for (const std::string& name : builtin_names()) a.sources.push_back("builtin:" + name);
   for (const std::string& s : a.sources) registry.add(s, a.options.cache);
 
+  ServiceState state(registry, a.options);
   httplib::Server server;
+  configure_server(server, state);
   int port = a.port == 0 ? server.bind_to_any_port(a.host)
                          : (server.bind_to_port(a.host, a.port) ? a.port : -1);
   if (port < 0)
     throw std::runtime_error("cannot listen on " + a.host + ":" + std::to_string(a.port));
-  if (a.options.replica.empty()) a.options.replica = host_name() + ":" + std::to_string(port);
-  ServiceState state(registry, a.options);
-  configure_server(server, state);
+  name_replica(server, a.replica.empty() ? host_name() + ":" + std::to_string(port) : a.replica);
 
   std::atomic<bool> finished{false};
   std::thread stopper([&] {
@@ -163,7 +163,7 @@ Command add_serve_command(CLI::App& app) {
       ->capture_default_str();
   c->add_option("--lod", a->options.tile_lod_px, "Resolution clipping of tiles, pixels (0: exact)")
       ->capture_default_str();
-  c->add_option("--replica", a->options.replica,
+  c->add_option("--replica", a->replica,
                 "This server's name in the X-Boxwood-Replica header of every answer (default: "
                 "HOSTNAME:PORT)");
   c->add_option("--leaflet-dir", a->options.leaflet_dir, "Where libjs-leaflet's files are")

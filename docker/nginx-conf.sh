@@ -1,13 +1,13 @@
 #!/usr/bin/env bash
 # Writes the nginx configuration for Boxwood replicas (docker/nginx.conf.in)
 # to stdout.
-#   docker/nginx-conf.sh --listen PORT [--primary HOST:PORT] [--workers N]
-#                        [--cache-mb MB] [--access-log] HOST:PORT...
+#   docker/nginx-conf.sh --listen [ADDR:]PORT [--primary HOST:PORT] [--workers N]
+#                        [--cache-mb MB] [--access-log FILE] [--error-log FILE] HOST:PORT...
 # The replicas are listed in order (replica K is the K-th, from 0); the
 # primary, which applies edits, is the first unless --primary says otherwise.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
-listen="" primary="" workers=auto cache_mb=1024 access_log=off
+listen="" primary="" workers=auto cache_mb=1024 access_log=off error_log=error.log
 replicas=()
 while [ $# -gt 0 ]; do
   case $1 in
@@ -15,13 +15,14 @@ while [ $# -gt 0 ]; do
     --primary) primary=$2; shift 2 ;;
     --workers) workers=$2; shift 2 ;;
     --cache-mb) cache_mb=$2; shift 2 ;;
-    --access-log) access_log="access.log boxwood"; shift ;;
+    --access-log) access_log="$2 boxwood"; shift 2 ;;
+    --error-log) error_log=$2; shift 2 ;;
     -*) echo "nginx-conf.sh: unknown option $1" >&2; exit 2 ;;
     *) replicas+=("$1"); shift ;;
   esac
 done
 if [ -z "$listen" ] || [ ${#replicas[@]} -eq 0 ]; then
-  echo "usage: nginx-conf.sh --listen PORT [--primary HOST:PORT] [--workers N] [--cache-mb MB] [--access-log] HOST:PORT..." >&2
+  echo "usage: nginx-conf.sh --listen [ADDR:]PORT [--primary HOST:PORT] [--workers N] [--cache-mb MB] [--access-log FILE] [--error-log FILE] HOST:PORT..." >&2
   exit 2
 fi
 for r in "${replicas[@]}" ${primary:+"$primary"}; do
@@ -46,12 +47,12 @@ done
 # Placeholders alone on a line are replaced by blocks, the others in place.
 SERVERS=${servers%$'\n'} REPLICA_UPSTREAMS=${upstreams%$'\n'} REPLICA_LOCATIONS=${locations%$'\n'} \
 awk -v listen="$listen" -v primary="$primary" -v workers="$workers" -v cache_mb="$cache_mb" \
-    -v access_log="$access_log" '
+    -v access_log="$access_log" -v error_log="$error_log" '
   /^@SERVERS@$/ { print ENVIRON["SERVERS"]; next }
   /^@REPLICA_UPSTREAMS@$/ { print ENVIRON["REPLICA_UPSTREAMS"]; next }
   /^@REPLICA_LOCATIONS@$/ { print ENVIRON["REPLICA_LOCATIONS"]; next }
   {
     gsub(/@LISTEN@/, listen); gsub(/@PRIMARY@/, primary); gsub(/@WORKERS@/, workers)
-    gsub(/@CACHE_MB@/, cache_mb); gsub(/@ACCESS_LOG@/, access_log)
+    gsub(/@CACHE_MB@/, cache_mb); gsub(/@ACCESS_LOG@/, access_log); gsub(/@ERROR_LOG@/, error_log)
     print
   }' "$here/nginx.conf.in"

@@ -113,6 +113,13 @@ httplib::Server::HandlerResponse check_request(const ServiceState& st, const htt
 
 }  // namespace
 
+void name_replica(httplib::Server& server, const std::string& name) {
+  // Only fixed headers: nothing from a request is ever copied into one.
+  httplib::Headers fixed = {{"X-Content-Type-Options", "nosniff"}};
+  if (!name.empty()) fixed.emplace("X-Boxwood-Replica", name);
+  server.set_default_headers(fixed);
+}
+
 void configure_server(httplib::Server& server, ServiceState& st) {
   const ServeLimits& lim = st.options.limits;
   server.new_task_queue = [&st, lim]() -> httplib::TaskQueue* {
@@ -126,11 +133,7 @@ void configure_server(httplib::Server& server, ServiceState& st) {
   server.set_keep_alive_timeout(lim.keep_alive_s);
   server.set_keep_alive_max_count(static_cast<size_t>(lim.keep_alive_max));
   server.set_tcp_nodelay(true);
-  // Only fixed headers: nothing from a request is ever copied into one. The
-  // replica's name tells, behind a load balancer, who made the answer.
-  httplib::Headers fixed = {{"X-Content-Type-Options", "nosniff"}};
-  if (!st.options.replica.empty()) fixed.emplace("X-Boxwood-Replica", st.options.replica);
-  server.set_default_headers(fixed);
+  name_replica(server, "");
 
   server.set_pre_routing_handler([&st](const httplib::Request& req, httplib::Response& res) {
     return check_request(st, req, res);

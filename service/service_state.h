@@ -20,7 +20,6 @@ struct ServeOptions {
   double tile_lod_px = 0;   // resolution clipping of tiles (0: exact)
   std::string leaflet_dir = "/usr/share/javascript/leaflet";
   std::string token;    // the editor's bearer token; empty: the editor is off
-  std::string replica;  // names this server in X-Boxwood-Replica
 };
 
 struct ServiceState {

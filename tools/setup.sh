@@ -14,7 +14,7 @@ PACKAGES=(
   jq  # bench/store_bench.sh reads the stats JSON
   libtinyobjloader-dev libtinygltf-dev libstb-dev  # mesh import (stb_image for tinygltf's header)
   libembree-dev  # bench/boxwood_mesh_race only
-  nginx slurm-wlm munge iproute2  # deployment tests: replicas behind nginx, a Slurm cluster of one node
+  nginx slurm-wlm munge iproute2 curl  # deployment tests and benches: replicas behind nginx, a Slurm cluster of one node
   podman mmdebstrap  # docker/build-image.sh only (the container image, built without a registry)
 )
 
