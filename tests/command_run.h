@@ -1,36 +1,22 @@
-// The real `boxwood` binary run as a shell command, for the tests that start
-// it: its exit status and what it wrote.
+// The real `boxwood` binary run as a shell command line, for the tests that
+// start it: its exit status and what it wrote (tests/store_support.h runs it
+// from an argument list).
 #pragma once
-#include <sys/wait.h>
-
 #include <cstdlib>
-#include <fstream>
-#include <sstream>
 #include <string>
+
+#include "tests/store_support.h"
 
 namespace boxwood::test {
 
-inline std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-struct CommandRun {
-  bool exited = false;  // false: killed by a signal
-  int code = -1;
-  std::string out, err;
-};
-
 // Runs the binary with `args` (shell words), its stdout and stderr captured
 // through files in the folder `scratch`.
-inline CommandRun run_boxwood(const std::string& args, const std::string& scratch) {
+inline CliRun run_boxwood(const std::string& args, const std::string& scratch) {
   std::string out = scratch + "/stdout", err = scratch + "/stderr";
   std::string cmd =
       "exec " + std::string(BOXWOOD_BIN) + " " + args + " >" + out + " 2>" + err + " </dev/null";
   int status = std::system(cmd.c_str());
-  CommandRun r;
+  CliRun r;
   r.exited = WIFEXITED(status);
   r.code = r.exited ? WEXITSTATUS(status) : -1;
   r.out = slurp(out);

@@ -39,7 +39,7 @@ class Cli : public ::testing::Test {
 
   static std::string slurp(const std::string& p) { return test::slurp(p); }
 
-  using Run = test::CommandRun;
+  using Run = test::CliRun;
   Run run(const std::string& args) const { return test::run_boxwood(args, dir_.string()); }
 
   // A bad command: non-zero exit (not a signal, not a shell's 126/127) and

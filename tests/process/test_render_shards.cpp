@@ -38,11 +38,9 @@ class RenderShards : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
   std::string path(const std::string& name) const { return (dir_ / name).string(); }
-  test::CommandRun run(const std::string& args) const {
-    return test::run_boxwood(args, dir_.string());
-  }
+  test::CliRun run(const std::string& args) const { return test::run_boxwood(args, dir_.string()); }
   void ok(const std::string& args) const {
-    test::CommandRun r = run(args);
+    test::CliRun r = run(args);
     ASSERT_EQ(r.code, 0) << "boxwood " << args << ": " << r.err;
   }
   // The names in the folder other than the captured output.
@@ -118,25 +116,25 @@ TEST_F(RenderShards, OnlyMissingDamagedOrForeignShardsAreRenderedAgain) {
   std::string cmd = kCity + std::string("-o ") + out + " --tiles 1/3";
   ok(cmd);
   auto first = fs::last_write_time(shard);
-  test::CommandRun again = run(cmd);
+  test::CliRun again = run(cmd);
   EXPECT_EQ(again.code, 0);
   EXPECT_THAT(again.err, HasSubstr("is complete; not rendering it again"));
   EXPECT_EQ(fs::last_write_time(shard), first) << "not written again";
   // Cut short (a copy that stopped halfway): rendered again, whole.
   fs::resize_file(shard, fs::file_size(shard) / 2);
-  test::CommandRun cut = run(cmd);
+  test::CliRun cut = run(cmd);
   EXPECT_EQ(cut.code, 0);
   EXPECT_THAT(cut.err, HasSubstr("incomplete"));
   ShardHeader h = read_shard_header(shard);
   EXPECT_EQ(shard_state(shard, h), ShardState::Complete);
   // Another render into the same name is another job.
-  test::CommandRun other = run(cmd + " --spp 2");
+  test::CliRun other = run(cmd + " --spp 2");
   EXPECT_EQ(other.code, 0);
   EXPECT_THAT(other.err, HasSubstr("another render"));
   EXPECT_NE(read_shard_header(shard).job, h.job);
   // A merge names what is missing, and refuses shards of two jobs.
   ok(kCity + std::string("-o ") + out + " --tiles 0/3");
-  test::CommandRun merge = run("merge " + out + " --shards 3");
+  test::CliRun merge = run("merge " + out + " --shards 3");
   EXPECT_NE(merge.code, 0);
   EXPECT_THAT(merge.err, HasSubstr("not complete"));
   EXPECT_THAT(merge.err, HasSubstr("2 missing"));
@@ -217,14 +215,14 @@ TEST_F(RenderShards, AnImageLargerThanItsBandIsNeverHeldWhole) {
 TEST_F(RenderShards, BadSplitsAreRefused) {
   for (const auto& [flags, want] : std::vector<std::pair<std::string, std::string>>{
            {"--tiles 1/2 --order scattered", "scattered"}, {"--band-mb 0", "--band-mb"}}) {
-    test::CommandRun r = run(kCity + std::string("-o ") + path("x.png ") + flags);
+    test::CliRun r = run(kCity + std::string("-o ") + path("x.png ") + flags);
     EXPECT_NE(r.code, 0) << flags;
     EXPECT_THAT(r.err, HasSubstr(want)) << flags;
   }
   for (const std::string& args :
        {"merge " + path("x.png") + " --shards 0", "merge " + path("x.bmp") + " --shards 2",
         "merge " + path("none.png") + " --shards 2"}) {
-    test::CommandRun r = run(args);
+    test::CliRun r = run(args);
     EXPECT_NE(r.code, 0) << args;
     EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << args << ": " << r.err;
   }

@@ -10,8 +10,8 @@
 #include <nlohmann/json.hpp>
 #include <regex>
 
-#include "tests/serve_process.h"
 #include "imageio/image_io.h"
+#include "tests/serve_process.h"
 
 namespace boxwood {
 namespace {

@@ -6,8 +6,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "tests/serve_process.h"
 #include "imageio/image_io.h"
+#include "tests/serve_process.h"
 
 namespace boxwood {
 namespace {

@@ -86,16 +86,20 @@ class ServeReplicas : public ::testing::Test {
     // nginx's workers may run as another user: they must reach the prefix.
     ::chmod(dir_.c_str(), 0755);
     db_ = path("town.db");
-    test::CommandRun b = test::run_boxwood("build builtin:city -o " + db_, dir_.string());
+    test::CliRun b = test::run_boxwood("build builtin:city -o " + db_, dir_.string());
     ASSERT_EQ(b.code, 0) << b.err;
     std::ofstream(path("token")) << kToken << "\n";
     for (int k = 0; k < 3; ++k) {
       std::vector<std::string> args = {"town=" + db_, "--replica", "r" + std::to_string(k)};
+      for (const std::string& f : serve_flags()) args.push_back(f);
       if (k == 0) args.insert(args.end(), {"--token-file", path("token")});
       replicas_.push_back(std::make_unique<ServeProcess>(args));
     }
     start_nginx();
   }
+
+  // More flags for every replica.
+  virtual std::vector<std::string> serve_flags() const { return {}; }
 
   void TearDown() override {
     if (nginx_ > 0) {
@@ -255,7 +259,7 @@ TEST_F(ServeReplicas, AfterAnEditOnThePrimaryNoReplicaOrCacheServesTheOldTile) {
   EXPECT_GE(changed, 2) << "the district moved in the picture";
   // The new tile is the edited store's picture, as the command line renders it.
   const std::string t = "/api/scenes/town/views/default/tiles/2/2/2.png";
-  test::CommandRun cli = test::run_boxwood(
+  test::CliRun cli = test::run_boxwood(
       "render " + db_ + " --size 256x256 --window 1024,1024,512,512 -o " + path("t.png"),
       dir_.string());
   ASSERT_EQ(cli.code, 0) << cli.err;
@@ -316,10 +320,16 @@ TEST_F(ServeReplicas, EachReplicasHealthAndMetricsAreReachable) {
   EXPECT_EQ(http->Get("/healthz")->status, 200) << "the front stays healthy";
 }
 
+// Replicas whose working set holds almost nothing: every render reads its
+// clusters from the store, edits or not.
+class ServeReplicasReadingTheStore : public ServeReplicas {
+  std::vector<std::string> serve_flags() const override { return {"--cache-mb", "0.02"}; }
+};
+
 // Readers of two replicas and of nginx while the primary moves a district
 // back and forth: every image is exactly the picture of the generation its
 // ETag names (state A for even, B for odd), never a mixture or an error.
-TEST_F(ServeReplicas, ReplicasNeverServeAMixOfTwoGenerations) {
+TEST_F(ServeReplicasReadingTheStore, NeverAMixOfTwoGenerations) {
   const std::string img = "/api/scenes/town/render.png?view=overview&w=48&h=32";
   auto http = front();
   json root = json::parse(http->Get("/api/scenes/town/nodes/root")->body);
@@ -353,11 +363,11 @@ TEST_F(ServeReplicas, ReplicasNeverServeAMixOfTwoGenerations) {
         checked++;
       }
     });
-  for (int i = 0; i < 12; ++i) move(i % 2 == 0 ? -80 : 80);
+  for (int i = 0; i < 16; ++i) move(i % 2 == 0 ? -80 : 80);
   done = true;
   for (auto& t : readers) t.join();
   EXPECT_EQ(bad, 0);
-  EXPECT_GT(checked, 12);
+  EXPECT_GT(checked, 16);
 }
 
 }  // namespace

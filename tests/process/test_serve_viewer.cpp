@@ -12,8 +12,8 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
-#include "tests/serve_process.h"
 #include "imageio/image_io.h"
+#include "tests/serve_process.h"
 
 namespace boxwood {
 namespace {

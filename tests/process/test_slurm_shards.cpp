@@ -93,7 +93,7 @@ class SlurmShards : public ::testing::Test {
   }
   // The single-process render the merge must equal.
   std::string single(const std::string& flags, const std::string& ext) const {
-    test::CommandRun r = test::run_boxwood(
+    test::CliRun r = test::run_boxwood(
         "render builtin:city -o " + out("single." + ext) + " " + flags, dir_.string());
     EXPECT_EQ(r.code, 0) << r.err;
     return test::slurp(out("single." + ext));

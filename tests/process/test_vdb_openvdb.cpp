@@ -20,8 +20,8 @@
 #include <sstream>
 
 #include "core/trace.h"
-#include "scenes/scene_json.h"
 #include "imageio/image_io.h"
+#include "scenes/scene_json.h"
 #include "store/working_set.h"
 #include "tests/support.h"
 
