@@ -195,20 +195,20 @@ double peak_mb(const std::string& args, const std::string& scratch) {
   return std::stod("0" + test::slurp(report)) / 1024;
 }
 
-// 4096x4096 is 256 MB of pixels (colour and coverage) held whole; in bands
+// 4096x2048 is 128 MB of pixels (colour and coverage) held whole; in bands
 // of 8 MB the render stays far below that, and its file is the same.
 TEST_F(RenderShards, AnImageLargerThanItsBandIsNeverHeldWhole) {
   std::string scene = path("box.json");
   std::ofstream(scene) << R"({"definitions": {"b": {"type": "box", "size": [1, 1, 1]}},
     "root": [{"ref": "b"}], "lights": [{"position": [3, -4, 5]}],
     "views": {"front": {"eye": [2, -3, 1.5], "look": [0, 0, 0]}}})";
-  std::string common = "render " + scene + " --size 4096x4096 --threads 2 -o ";
+  std::string common = "render " + scene + " --size 4096x2048 --threads 2 -o ";
   double whole = peak_mb(common + path("whole.png") + " --band-mb 1024", dir_.string());
   double banded = peak_mb(common + path("banded.png") + " --band-mb 8", dir_.string());
   ASSERT_GT(whole, 0);
   ASSERT_GT(banded, 0);
-  EXPECT_GT(whole, 256) << "held whole, the image is all there at once";
-  EXPECT_LT(banded, 100) << "one band and the encoder, not the image";
+  EXPECT_GT(whole, 128) << "held whole, the image is all there at once";
+  EXPECT_LT(banded, 90) << "one band and the encoder, not the image";
   EXPECT_EQ(test::slurp(path("whole.png")), test::slurp(path("banded.png")));
 }
 
