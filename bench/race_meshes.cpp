@@ -25,7 +25,8 @@ double noise(Vec3 p, uint64_t seed) {
   v = v * v * (3 - 2 * v);
   w = w * w * (3 - 2 * w);
   auto at = [&](int dx, int dy, int dz) {
-    return static_cast<double>(coord_hash(x + dx, y + dy, z + dz, seed) >> 11) / 4503599627370496.0 -
+    return static_cast<double>(coord_hash(x + dx, y + dy, z + dz, seed) >> 11) /
+               4503599627370496.0 -
            1.0;
   };
   auto lerp = [](double a, double b, double t) { return a + (b - a) * t; };
@@ -33,8 +34,18 @@ double noise(Vec3 p, uint64_t seed) {
               lerp(lerp(at(0, 0, 1), at(1, 0, 1), u), lerp(at(0, 1, 1), at(1, 1, 1), u), v), w);
 }
 
+void flat_triangles(Vec3 half, std::span<const HalfPlane> bounds, const Affine& local_to_out,
+                    Triangles* out);
+
 // The terminal's surface as triangles in its own frame.
 void terminal_triangles(const Node& n, const Affine& local_to_out, Triangles* out) {
+  if (n.terminal == TerminalKind::FaceArray) {
+    for (size_t i = 0; i < n.faces.size(); ++i) {
+      Face f = n.faces[i];
+      flat_triangles({f.hu, f.hv, 0}, f.bounds, compose(local_to_out, *f.to_face.inverse()), out);
+    }
+    return;
+  }
   int k = flat_axis(n.half);
   if (k < 0) {  // a point-box: its six faces
     Vec3 h = n.half;
@@ -49,13 +60,18 @@ void terminal_triangles(const Node& n, const Affine& local_to_out, Triangles* ou
     }
     return;
   }
+  flat_triangles(n.half, n.bounds, local_to_out, out);
+}
+
+// A flat box cut by its bounds as triangles.
+void flat_triangles(Vec3 half, std::span<const HalfPlane> bounds, const Affine& local_to_out,
+                    Triangles* out) {
+  int k = flat_axis(half);
   int ku = (k + 1) % 3, kv = (k + 2) % 3;
   // The rectangle clipped by each extra bound (Sutherland–Hodgman).
-  std::vector<std::array<double, 2>> poly = {{-n.half[ku], -n.half[kv]},
-                                             {n.half[ku], -n.half[kv]},
-                                             {n.half[ku], n.half[kv]},
-                                             {-n.half[ku], n.half[kv]}};
-  for (const HalfPlane& hp : n.bounds) {
+  std::vector<std::array<double, 2>> poly = {
+      {-half[ku], -half[kv]}, {half[ku], -half[kv]}, {half[ku], half[kv]}, {-half[ku], half[kv]}};
+  for (const HalfPlane& hp : bounds) {
     std::vector<std::array<double, 2>> next;
     for (size_t i = 0; i < poly.size(); ++i) {
       auto a = poly[i], b = poly[(i + 1) % poly.size()];
@@ -90,21 +106,21 @@ struct Cutter {
     if (auto it = terminals.find(id); it != terminals.end()) return it->second;
     NodePtr n = nodes.get(id);
     uint64_t c = n->kind == NodeKind::Terminal ? 1 : 0;
-    for (const Edge& e : n->edges) c = std::min<uint64_t>(c + count(e.child), 1ull << 60);
+    for (const Edge& e : n->children) c = std::min<uint64_t>(c + count(e.child), 1ull << 60);
     terminals[id] = c;
     return c;
   }
   void topo(NodeId id, std::unordered_map<NodeId, char>& seen) {
     if (seen[id]) return;
     seen[id] = 1;
-    for (const Edge& e : nodes.get(id)->edges) topo(e.child, seen);
+    for (const Edge& e : nodes.get(id)->children) topo(e.child, seen);
     order.push_back(id);
   }
   // Unfolds node `id` into `t`, in the frame `local_to_out` maps from.
   void flatten(NodeId id, const Affine& local_to_out, Triangles* t) {
     NodePtr n = nodes.get(id);
     if (n->kind == NodeKind::Terminal) return terminal_triangles(*n, local_to_out, t);
-    for (const Edge& e : n->edges)
+    for (const Edge& e : n->children)
       flatten(e.child, compose(local_to_out, *e.to_child.inverse()), t);
   }
   void walk(NodeId id, const Affine& local_to_world) {
@@ -119,7 +135,7 @@ struct Cutter {
       return;
     }
     if (n->kind == NodeKind::Terminal) return terminal_triangles(*n, local_to_world, &out.loose);
-    for (const Edge& e : n->edges) walk(e.child, compose(local_to_world, *e.to_child.inverse()));
+    for (const Edge& e : n->children) walk(e.child, compose(local_to_world, *e.to_child.inverse()));
   }
 };
 
@@ -167,7 +183,7 @@ Instanced cut_instances(const Scene& scene, uint64_t max_terminals) {
   // How often each node appears in the unfolded tree: parents first.
   c.uses[scene.root.child] = 1;
   for (auto it = c.order.rbegin(); it != c.order.rend(); ++it)
-    for (const Edge& e : scene.nodes->get(*it)->edges) c.uses[e.child] += c.uses[*it];
+    for (const Edge& e : scene.nodes->get(*it)->children) c.uses[e.child] += c.uses[*it];
   c.walk(scene.root.child, *scene.root.to_child.inverse());
   return std::move(c.out);
 }

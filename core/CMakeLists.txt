@@ -1,6 +1,6 @@
 add_library(boxwood_core
   affine.cpp box.cpp builder.cpp camera.cpp effect_plan.cpp graph_stats.cpp image.cpp
-  node.cpp reference.cpp render.cpp shade.cpp terminal.cpp trace.cpp
+  node.cpp reference.cpp render.cpp shade.cpp terminal.cpp trace.cpp child_blocks.cpp face_array.cpp
   bezier.cpp expander.cpp gather.cpp patch_expander.cpp polygon.cpp tree_expander.cpp vdb_leaf.cpp
   vdb_fog.cpp)
 boxwood_target(boxwood_core)

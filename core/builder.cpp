@@ -2,9 +2,11 @@
 
 #include "core/affine_long.h"
 #include "core/polygon.h"
+#include "core/terminal.h"
 
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 namespace boxwood {
 
@@ -19,7 +21,7 @@ void transformed_bounds(const Affine& a, Vec3 half, Vec3* lo, Vec3* hi) {
   *hi = c + e;
 }
 
-Part GraphBuilder::terminal(Node n, double area) {
+Node GraphBuilder::terminal_node(Node n, double area) const {
   n.kind = NodeKind::Terminal;
   const Material& m = materials_.at(n.material);
   n.summary.normal = n.normal;
@@ -27,6 +29,11 @@ Part GraphBuilder::terminal(Node n, double area) {
   int k = flat_axis(n.half);
   double face = k < 0 ? 0 : 4 * n.half[(k + 1) % 3] * n.half[(k + 2) % 3];
   n.summary.coverage = face > 0 ? std::min(1.0, area / face) : 1.0;
+  return n;
+}
+
+Part GraphBuilder::terminal(Node n, double area) {
+  n = terminal_node(std::move(n), area);
   Part p;
   p.half = n.half;
   p.summary = n.summary;
@@ -112,16 +119,41 @@ Part GraphBuilder::cuboid(Vec3 size, uint32_t material) {
   return group(faces);
 }
 
-Edge GraphBuilder::edge_to(const Part& child, const Affine& parent_node_to_def,
-                           const Affine& place) const {
+Affine GraphBuilder::child_map(const Affine& child_def_to_node, const Affine& parent_node_to_def,
+                               const Affine& place) {
   if (!place.is_finite()) throw std::invalid_argument("a transform is not finite");
   auto inv = inverse(AffineLong(place));
   if (!inv || !place.inverse())
     throw std::invalid_argument("a transform is singular (zero scale?)");
-  Edge e;
   // Rounded once: the steps may be far larger than the edge (core/affine_long.h).
-  AffineLong parent(parent_node_to_def), child_frame(child.def_to_node);
-  e.to_child = compose(child_frame, compose(*inv, parent)).narrow();
+  AffineLong parent(parent_node_to_def), child_frame(child_def_to_node);
+  return compose(child_frame, compose(*inv, parent)).narrow();
+}
+
+void GraphBuilder::SummarySum::add(const Affine& to_child, const Summary& child,
+                                   double child_area) {
+  // Area grows with the map's scale; |det|^(2/3) is exact for uniform scale.
+  double s = std::pow(std::fabs(to_child.determinant()), -2.0 / 3.0);
+  double a = child_area * s;
+  normal += normalize(to_child.transpose_vector(child.normal)) * a;
+  albedo += child.albedo * a;
+  area += a;
+}
+
+Summary GraphBuilder::SummarySum::summary(Vec3 half) const {
+  Summary out;
+  double max_face = 4 * std::max({half.x * half.y, half.y * half.z, half.z * half.x});
+  out.albedo = area > 0 ? albedo / area : Color{0.5, 0.5, 0.5};
+  out.coverage = max_face > 0 ? std::min(1.0, area / max_face) : 1.0;
+  // Closed shapes cancel their normals: then the group's up axis stands in.
+  out.normal = length(normal) > 0.3 * area ? normalize(normal) : Vec3{0, 0, 1};
+  return out;
+}
+
+Edge GraphBuilder::edge_to(const Part& child, const Affine& parent_node_to_def,
+                           const Affine& place) const {
+  Edge e;
+  e.to_child = child_map(child.def_to_node, parent_node_to_def, place);
   e.child = child.node;
   e.child_half = child.half;
   e.child_summary = child.summary;
@@ -143,40 +175,80 @@ Part GraphBuilder::group(std::span<const Placed> children) {
   return group(children, lo, hi);
 }
 
+namespace {
+
+// The centre of a box [lo, hi] given for a node; throws for an empty or
+// non-finite one (`what` names the node's kind).
+Vec3 box_centre(Vec3 lo, Vec3 hi, const char* what) {
+  if (!is_finite(lo) || !is_finite(hi) || lo.x > hi.x || lo.y > hi.y || lo.z > hi.z)
+    throw std::invalid_argument(std::string(what) + "'s box is empty or not finite");
+  return (lo + hi) / 2;
+}
+
+}  // namespace
+
+Part GraphBuilder::add_centred(Node n, Vec3 centre, const SummarySum& sum) {
+  n.summary = sum.summary(n.half);
+  Part p;
+  p.half = n.half;
+  p.summary = n.summary;
+  p.area = sum.area;
+  p.def_to_node = Affine::translate(-centre);
+  p.node = graph_.add(std::move(n));
+  return p;
+}
+
 Part GraphBuilder::group(std::span<const Placed> children, Vec3 lo, Vec3 hi) {
   if (children.empty()) throw std::invalid_argument("a group needs at least one child");
-  if (!is_finite(lo) || !is_finite(hi) || lo.x > hi.x || lo.y > hi.y || lo.z > hi.z)
-    throw std::invalid_argument("a group's box is empty or not finite");
-  Vec3 centre = (lo + hi) / 2;
+  Vec3 centre = box_centre(lo, hi, "a group");
   Affine node_to_def = Affine::translate(centre);
   Node n;
   n.kind = NodeKind::Interior;
   n.half = (hi - lo) / 2;
-  Vec3 normal_sum{0, 0, 0};
-  Color albedo_sum{0, 0, 0};
-  double area = 0;
+  SummarySum sum;
+  n.children.reserve(children.size());
   for (const Placed& c : children) {
     Edge e = edge_to(c.part, node_to_def, c.place);
-    // Area grows with the map's scale; |det|^(2/3) is exact for uniform scale.
-    double s = std::pow(std::fabs(e.to_child.determinant()), -2.0 / 3.0);
-    double a = c.part.area * s;
-    normal_sum += normalize(e.to_child.transpose_vector(c.part.summary.normal)) * a;
-    albedo_sum += c.part.summary.albedo * a;
-    area += a;
-    n.edges.push_back(e);
+    sum.add(e.to_child, c.part.summary, c.part.area);
+    n.children.push_back(e);
   }
-  double max_face = 4 * std::max({n.half.x * n.half.y, n.half.y * n.half.z, n.half.z * n.half.x});
-  n.summary.albedo = area > 0 ? albedo_sum / area : Color{0.5, 0.5, 0.5};
-  n.summary.coverage = max_face > 0 ? std::min(1.0, area / max_face) : 1.0;
-  // Closed shapes cancel their normals: then the group's up axis stands in.
-  n.summary.normal = length(normal_sum) > 0.3 * area ? normalize(normal_sum) : Vec3{0, 0, 1};
+  return add_centred(std::move(n), centre, sum);
+}
+
+FaceItem GraphBuilder::face(std::span<const Vec3> pts, uint32_t material, double widen) const {
+  FaceItem f;
+  f.node = terminal_node(polygon_node(pts, material, &f.def_to_node, &f.area, widen), f.area);
+  return f;
+}
+
+Part GraphBuilder::add_face(FaceItem face) {
+  // Its summary is the one face() gave it, whatever was done to the node since.
   Part p;
-  p.half = n.half;
-  p.summary = n.summary;
-  p.area = area;
-  p.def_to_node = Affine::translate(-centre);
-  p.node = graph_.add(std::move(n));
+  p.half = face.node.half;
+  p.summary = face.node.summary;
+  p.area = face.area;
+  p.def_to_node = face.def_to_node;
+  p.node = graph_.add(std::move(face.node));
   return p;
+}
+
+Part GraphBuilder::face_array(std::span<const PlacedFace> faces, Vec3 lo, Vec3 hi) {
+  if (faces.empty()) throw std::invalid_argument("a face array needs at least one face");
+  Vec3 centre = box_centre(lo, hi, "a face array");
+  Affine node_to_def = Affine::translate(centre);
+  Node n;
+  n.kind = NodeKind::Terminal;
+  n.terminal = TerminalKind::FaceArray;
+  n.half = (hi - lo) / 2;
+  n.material = faces[0].face->node.material;
+  SummarySum sum;
+  n.faces.reserve(faces.size());
+  for (const PlacedFace& f : faces) {
+    Affine to_face = child_map(f.face->def_to_node, node_to_def, f.place);
+    sum.add(to_face, f.face->node.summary, f.face->area);
+    n.faces.push_back(face_of(f.face->node, to_face));
+  }
+  return add_centred(std::move(n), centre, sum);
 }
 
 Edge GraphBuilder::root_edge(const Part& root, const Affine& place) const {

@@ -25,6 +25,20 @@ struct Placed {
   Affine place;  // the part's definition frame → the group's definition frame
 };
 
+// A flat face not yet in any node: a polygon's terminal (flat in its plane
+// z = 0, summary filled in), the map from its definition frame into its frame
+// and its area. A face array holds many without a node each.
+struct FaceItem {
+  Node node;
+  Affine def_to_node;
+  double area = 0;
+};
+
+struct PlacedFace {
+  const FaceItem* face;
+  Affine place;  // the face's definition frame → the array's definition frame
+};
+
 // A streaming build (store/ writes one): told that a piece is finished, it
 // takes every node the graph holds, writes them out and releases them from the
 // graph, so that a scene larger than memory can be built. A node only refers to
@@ -71,8 +85,25 @@ class GraphBuilder {
   // below, as mesh hierarchies make) that the caller vouches contains them.
   Part group(std::span<const Placed> children, Vec3 lo, Vec3 hi);
 
+  // A convex planar polygon as a face for a face array (as polygon(), but
+  // added to no graph). Throws std::invalid_argument as polygon() does.
+  FaceItem face(std::span<const Vec3> points, uint32_t material, double widen = 0) const;
+  // A face as a node of its own (a polygon terminal).
+  Part add_face(FaceItem face);
+  // A face array of the placed faces (at least one), its box [lo, hi] in its
+  // definition frame (which the caller vouches holds them). Its summary is
+  // the one group() would give the faces as nodes.
+  Part face_array(std::span<const PlacedFace> faces, Vec3 lo, Vec3 hi);
+
   // The edge that puts `root` (placed by `place` in the world) under the world.
   Edge root_edge(const Part& root, const Affine& place = Affine::identity()) const;
+
+  // The map from a parent node's frame to a child's: `place` puts the child's
+  // definition frame in the parent's; composed in extended precision and
+  // rounded once. Throws std::invalid_argument for a singular or non-finite
+  // placement.
+  static Affine child_map(const Affine& child_def_to_node, const Affine& parent_node_to_def,
+                          const Affine& place);
 
   // Streams to `sink` at each checkpoint (nullptr: the graph keeps everything).
   void set_sink(GraphSink* sink) { sink_ = sink; }
@@ -85,6 +116,20 @@ class GraphBuilder {
 
  private:
   Part terminal(Node n, double area);
+  // A terminal's kind and summary, as every terminal gets them.
+  Node terminal_node(Node n, double area) const;
+  // Area-weighted normal and albedo sums of children, into a summary.
+  struct SummarySum;
+  // Adds a node whose box is centred at `centre` of its definition frame, its
+  // summary from `sum`.
+  Part add_centred(Node n, Vec3 centre, const SummarySum& sum);
+  struct SummarySum {
+    Vec3 normal{0, 0, 0};
+    Color albedo{0, 0, 0};
+    double area = 0;
+    void add(const Affine& to_child, const Summary& child, double child_area);
+    Summary summary(Vec3 half) const;
+  };
   Edge edge_to(const Part& child, const Affine& parent_node_to_def, const Affine& place) const;
 
   MemoryGraph& graph_;

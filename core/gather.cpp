@@ -2,7 +2,6 @@
 
 #include <immintrin.h>
 
-#include <algorithm>
 #include <cstdlib>
 #include <cstring>
 
@@ -10,13 +9,34 @@
 
 namespace boxwood {
 
-void gather_children_scalar(std::span<const Edge> edges, const Ray& r, double tmin, double tmax,
+namespace {
+
+// Lane k of a block's map applied to the ray: o + shift for a block of
+// translations (its direction stays), the whole affine map otherwise.
+Ray lane_ray(const ChildBlocks& c, const ChildBlock& b, uint32_t k, const Ray& r) {
+  if (b.linear == kNoLinear)
+    return {{r.o.x + b.shift[0][k], r.o.y + b.shift[1][k], r.o.z + b.shift[2][k]}, r.d};
+  const LinearBlock& l = c.linear(b);
+  Affine a;
+  for (int row = 0; row < 3; ++row) {
+    for (int col = 0; col < 3; ++col) a.m[row][col] = l.m[row][col][k];
+    a.m[row][3] = b.shift[row][k];
+  }
+  return transform(a, r);
+}
+
+}  // namespace
+
+void gather_children_scalar(const ChildBlocks& c, const Ray& r, double tmin, double tmax,
                             std::vector<ChildHit>& out) {
-  for (uint32_t i = 0; i < edges.size(); ++i) {
-    const Edge& e = edges[i];
-    Ray c = transform(e.to_child, r);
-    Interval iv;
-    if (slab_test(e.child_half, c, tmin, tmax, &iv)) out.push_back({c, iv.t0, i});
+  for (size_t bi = 0; bi < c.block_count(); ++bi) {
+    const ChildBlock& b = c.block_at(bi);
+    for (uint32_t k = 0; k < b.lanes; ++k) {
+      Ray cr = lane_ray(c, b, k, r);
+      Interval iv;
+      if (slab_test({b.half[0][k], b.half[1][k], b.half[2][k]}, cr, tmin, tmax, &iv))
+        out.push_back({cr, iv.t0, static_cast<uint32_t>(bi * kBlockLanes + k)});
+    }
   }
 }
 
@@ -28,15 +48,14 @@ __attribute__((target("avx2"))) inline __m256d abs4(__m256d x) {
 
 }  // namespace
 
-// The same member of the four edges e[0..3], one per lane (lane k is *e[k]).
-#define EDGE_LANES(member) _mm256_set_pd(e[3]->member, e[2]->member, e[1]->member, e[0]->member)
-
 // slab_test and Affine::point/vector, four children per step, operation for
 // operation (separate multiplies and adds in the same order, no fused
 // multiply-add; comparisons that keep the old value on NaN as the scalar `if`s
 // do), so that both paths give the same bits and the image never depends on
-// the CPU.
-__attribute__((target("avx2"))) void gather_children_avx2(std::span<const Edge> edges, const Ray& r,
+// the CPU. A block of translations adds its shifts to the origin and uses the
+// reciprocals of the parent's direction, computed once: the same bits, since
+// its direction is the parent's.
+__attribute__((target("avx2"))) void gather_children_avx2(const ChildBlocks& c, const Ray& r,
                                                           double tmin, double tmax,
                                                           std::vector<ChildHit>& out) {
   const __m256d o[3] = {_mm256_set1_pd(r.o.x), _mm256_set1_pd(r.o.y), _mm256_set1_pd(r.o.z)};
@@ -44,39 +63,44 @@ __attribute__((target("avx2"))) void gather_children_avx2(std::span<const Edge> 
   const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0), two = _mm256_set1_pd(2.0);
   const __m256d g3 = _mm256_set1_pd(gamma(3)), inf = _mm256_set1_pd(kInfinity);
   const __m256d sign = _mm256_set1_pd(-0.0);
-  const uint32_t n = static_cast<uint32_t>(edges.size());
-  // A last step of 1–3 children fills its spare lanes with the last child
-  // again and drops their results: lanes are independent, so each child's
-  // bits are those of a full step.
-  for (uint32_t i = 0; i < n; i += 4) {
-    const Edge* e[4];
-    for (uint32_t k = 0; k < 4; ++k) e[k] = &edges[std::min(i + k, n - 1)];
-    const int spare = n - i >= 4 ? 0 : (0xF << (n - i)) & 0xF;
-    __m256d co[3], cd[3];
-    for (int a = 0; a < 3; ++a) {
-      __m256d m0 = EDGE_LANES(to_child.m[a][0]);
-      __m256d m1 = EDGE_LANES(to_child.m[a][1]);
-      __m256d m2 = EDGE_LANES(to_child.m[a][2]);
-      __m256d m3 = EDGE_LANES(to_child.m[a][3]);
-      co[a] = _mm256_add_pd(
-          _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(m0, o[0]), _mm256_mul_pd(m1, o[1])),
-                        _mm256_mul_pd(m2, o[2])),
-          m3);
-      cd[a] = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(m0, d[0]), _mm256_mul_pd(m1, d[1])),
-                            _mm256_mul_pd(m2, d[2]));
+  const __m256d d_inv[3] = {_mm256_div_pd(one, d[0]), _mm256_div_pd(one, d[1]),
+                            _mm256_div_pd(one, d[2])};
+  for (size_t bi = 0; bi < c.block_count(); ++bi) {
+    const ChildBlock& b = c.block_at(bi);
+    // Spare lanes repeat the last child; their results are dropped.
+    const int spare = (0xF << b.lanes) & 0xF;
+    __m256d co[3], cd[3], inv[3];
+    if (b.linear == kNoLinear) {
+      for (int a = 0; a < 3; ++a) {
+        co[a] = _mm256_add_pd(o[a], _mm256_load_pd(b.shift[a]));
+        cd[a] = d[a];
+        inv[a] = d_inv[a];
+      }
+    } else {
+      const LinearBlock& l = c.linear(b);
+      for (int a = 0; a < 3; ++a) {
+        __m256d m0 = _mm256_load_pd(l.m[a][0]), m1 = _mm256_load_pd(l.m[a][1]),
+                m2 = _mm256_load_pd(l.m[a][2]), m3 = _mm256_load_pd(b.shift[a]);
+        co[a] = _mm256_add_pd(
+            _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(m0, o[0]), _mm256_mul_pd(m1, o[1])),
+                          _mm256_mul_pd(m2, o[2])),
+            m3);
+        cd[a] = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(m0, d[0]), _mm256_mul_pd(m1, d[1])),
+                              _mm256_mul_pd(m2, d[2]));
+        inv[a] = _mm256_div_pd(one, cd[a]);
+      }
     }
     __m256d t0 = _mm256_set1_pd(tmin), t1 = _mm256_set1_pd(tmax);
     __m256d reject = zero;
     for (int a = 0; a < 3; ++a) {
-      __m256d h = EDGE_LANES(child_half[a]);
+      __m256d h = _mm256_load_pd(b.half[a]);
       __m256d neg_h = _mm256_xor_pd(h, sign);
       __m256d parallel = _mm256_cmp_pd(cd[a], zero, _CMP_EQ_OQ);
       __m256d outside = _mm256_or_pd(_mm256_cmp_pd(co[a], neg_h, _CMP_LT_OQ),
                                      _mm256_cmp_pd(co[a], h, _CMP_GT_OQ));
       reject = _mm256_or_pd(reject, _mm256_and_pd(parallel, outside));
-      __m256d inv = _mm256_div_pd(one, cd[a]);
-      __m256d tn = _mm256_mul_pd(_mm256_sub_pd(neg_h, co[a]), inv);
-      __m256d tf = _mm256_mul_pd(_mm256_sub_pd(h, co[a]), inv);
+      __m256d tn = _mm256_mul_pd(_mm256_sub_pd(neg_h, co[a]), inv[a]);
+      __m256d tf = _mm256_mul_pd(_mm256_sub_pd(h, co[a]), inv[a]);
       __m256d swap = _mm256_cmp_pd(tn, tf, _CMP_GT_OQ);
       __m256d lo = _mm256_blendv_pd(tn, tf, swap), hi = _mm256_blendv_pd(tf, tn, swap);
       lo = _mm256_sub_pd(lo, _mm256_mul_pd(_mm256_mul_pd(abs4(lo), two), g3));
@@ -100,13 +124,12 @@ __attribute__((target("avx2"))) void gather_children_avx2(std::span<const Edge> 
     _mm256_store_pd(lane_t0, t0);
     for (uint32_t k = 0; k < 4; ++k) {
       if (missed & (1 << k)) continue;
-      Ray c{{lane_o[0][k], lane_o[1][k], lane_o[2][k]}, {lane_d[0][k], lane_d[1][k], lane_d[2][k]}};
-      out.push_back({c, lane_t0[k], i + k});
+      Ray cr{{lane_o[0][k], lane_o[1][k], lane_o[2][k]},
+             {lane_d[0][k], lane_d[1][k], lane_d[2][k]}};
+      out.push_back({cr, lane_t0[k], static_cast<uint32_t>(bi * kBlockLanes + k)});
     }
   }
 }
-
-#undef EDGE_LANES
 
 bool simd_available() {
   static const bool has = __builtin_cpu_supports("avx2");
@@ -121,13 +144,13 @@ bool simd_enabled() {
   return on;
 }
 
-void gather_children(std::span<const Edge> edges, const Ray& r, double tmin, double tmax,
+void gather_children(const ChildBlocks& children, const Ray& r, double tmin, double tmax,
                      std::vector<ChildHit>& out) {
   // One child: the scalar test is as fast.
-  if (edges.size() >= 2 && simd_enabled()) {
-    gather_children_avx2(edges, r, tmin, tmax, out);
+  if (children.size() >= 2 && simd_enabled()) {
+    gather_children_avx2(children, r, tmin, tmax, out);
   } else {
-    gather_children_scalar(edges, r, tmin, tmax, out);
+    gather_children_scalar(children, r, tmin, tmax, out);
   }
 }
 

@@ -1,8 +1,9 @@
 // The inner loop of the search: which children of a node a ray pierces. Each
-// child's box is tested in the child's own frame (the ray mapped by the edge),
+// child's box is tested in the child's own frame (the ray mapped by its map),
 // so this is most of a render's time. Two paths compute the same bits: a
-// scalar one, the reference, and one testing four children at once with AVX2
-// where the CPU has it.
+// scalar one, the reference, and one testing a block of four children at once
+// with AVX2 where the CPU has it. A block of translations maps the ray by
+// three additions and keeps its direction and reciprocals.
 #pragma once
 #include <cstdint>
 #include <span>
@@ -13,23 +14,23 @@
 
 namespace boxwood {
 
-// A pierced child: the ray in its frame, where it enters, and which edge.
+// A pierced child: the ray in its frame, where it enters, and which child.
 struct ChildHit {
   Ray ray;
   double t0;
   uint32_t edge;
 };
 
-// Appends to `out`, in edge order, every child of `edges` whose box the ray
-// `r` (in the parent's frame) meets within [tmin, tmax] by slab_test.
-void gather_children(std::span<const Edge> edges, const Ray& r, double tmin, double tmax,
+// Appends to `out`, in child order, every child whose box the ray `r` (in the
+// parent's frame) meets within [tmin, tmax] by slab_test.
+void gather_children(const ChildBlocks& children, const Ray& r, double tmin, double tmax,
                      std::vector<ChildHit>& out);
 
 // The same through one path: the scalar reference, or the AVX2 one (which
 // must only be called when simd_available()).
-void gather_children_scalar(std::span<const Edge> edges, const Ray& r, double tmin, double tmax,
+void gather_children_scalar(const ChildBlocks& children, const Ray& r, double tmin, double tmax,
                             std::vector<ChildHit>& out);
-void gather_children_avx2(std::span<const Edge> edges, const Ray& r, double tmin, double tmax,
+void gather_children_avx2(const ChildBlocks& children, const Ray& r, double tmin, double tmax,
                           std::vector<ChildHit>& out);
 
 // Whether the CPU has AVX2; whether gather_children uses it: by default when

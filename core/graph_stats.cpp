@@ -4,6 +4,7 @@
 #include <unordered_map>
 
 #include "core/builder.h"
+#include "core/terminal.h"
 
 namespace boxwood {
 
@@ -15,7 +16,9 @@ struct Tally {
   bool done = false;
 };
 
-uint64_t saturating_add(uint64_t a, uint64_t b) { return a + b < a ? ~uint64_t{0} : a + b; }
+uint64_t saturating_add(uint64_t a, uint64_t b) {
+  return a + b < a ? ~uint64_t{0} : a + b;
+}
 
 struct Counter {
   NodeSource& nodes;
@@ -34,12 +37,12 @@ struct Counter {
     counts.bytes += node_bytes(*n);
     Tally t;
     if (n->kind == NodeKind::Terminal) {
-      counts.terminal_stored++;
-      t.terminals = 1;
+      counts.terminal_stored += terminal_surface_count(*n);
+      t.terminals = terminal_surface_count(*n);
     }
-    for (const Edge& e : n->edges) {
+    for (size_t i = 0; i < n->children.size(); ++i) {
       counts.edges++;
-      const Tally& c = walk(e.child, level + 1);
+      const Tally& c = walk(n->children.id(i), level + 1);
       t.terminals = saturating_add(t.terminals, c.terminals);
       t.depth = std::max(t.depth, c.depth + 1);
     }

@@ -8,11 +8,17 @@
 namespace boxwood {
 
 size_t node_bytes(const Node& n) {
-  size_t b = sizeof(Node) + n.edges.capacity() * sizeof(Edge) +
+  size_t b = sizeof(Node) + n.children.bytes() + n.faces.bytes() +
              n.bounds.capacity() * sizeof(HalfPlane) + n.params.capacity() * sizeof(double) +
              (n.inline_children.capacity() - n.inline_children.size()) * sizeof(Node);
   for (const Node& c : n.inline_children) b += node_bytes(c);
   return b;
+}
+
+void add_inline_child(Node& parent, Node child, const Affine& to_child) {
+  NodeId id = child.kind == NodeKind::Deferred ? derived_id(child) : kNoNode;
+  parent.children.push_back({to_child, id, child.half, child.summary});
+  parent.inline_children.push_back(std::move(child));
 }
 
 NodePtr NodeSource::expand(NodeId, const Node& deferred) {

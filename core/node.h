@@ -1,6 +1,7 @@
-// The hierarchy: every node is a box in its own frame; edges carry the
-// parent→child map. Child descriptions hold no placement, so one node can be
-// shared under many edges: the hierarchy is a DAG.
+// The hierarchy: every node is a box in its own frame; its children sit in
+// child blocks (core/child_blocks.h) that carry the parent→child maps. Child
+// descriptions hold no placement, so one node can be shared under many
+// parents: the hierarchy is a DAG.
 #pragma once
 #include <cstdint>
 #include <memory>
@@ -8,11 +9,10 @@
 
 #include "core/affine.h"
 #include "core/box.h"
+#include "core/child_blocks.h"
+#include "core/face_array.h"
 
 namespace boxwood {
-
-using NodeId = uint64_t;
-constexpr NodeId kNoNode = ~NodeId{0};
 
 enum class NodeKind : uint8_t { Interior = 0, Terminal = 1, Deferred = 2 };
 
@@ -28,26 +28,11 @@ enum class TerminalKind : uint8_t {
   VoxelCells = 2,
   // A VDB leaf's density samples: a medium, not a surface (core/vdb_fog.h).
   FogBrick = 3,
+  // Many flat boxes, each in its own frame: a mesh leaf's faces (`faces`,
+  // core/face_array.h).
+  FaceArray = 4,
 };
-constexpr int kTerminalKinds = 4;
-
-// What a node looks like from far away, for resolution clipping: a
-// representative normal (in the node's frame), a mean albedo and the fraction of
-// the box's silhouette its surfaces cover.
-struct Summary {
-  Vec3 normal{0, 0, 1};
-  Color albedo{0.5, 0.5, 0.5};
-  double coverage = 1.0;
-};
-
-struct Edge {
-  Affine to_child;  // parent frame → child frame
-  NodeId child = kNoNode;
-  // A copy of the child's box and summary, so a parent can test and clip its
-  // children without fetching them: a child is fetched only when pierced.
-  Vec3 child_half;
-  Summary child_summary;
-};
+constexpr int kTerminalKinds = 5;
 
 struct Node {
   NodeKind kind = NodeKind::Interior;
@@ -55,18 +40,20 @@ struct Node {
   Summary summary;
 
   // Interior. When `inline_children` is not empty it holds the children
-  // themselves, parallel to `edges` (an expansion's children exist only as part
-  // of it); otherwise children are fetched by id.
-  std::vector<Edge> edges;
+  // themselves, parallel to `children` (an expansion's children exist only as
+  // part of it); otherwise children are fetched by id.
+  ChildBlocks children;
   std::vector<Node> inline_children;
 
   // Terminal: which kind, the surface's normal (the data's, not the box's),
   // its material and, for a flat box, extra bounds that cut the rectangle to a
-  // polygon; `params` holds what the kind needs beyond that.
+  // polygon; `params` holds what the kind needs beyond that, `faces` a face
+  // array's faces.
   TerminalKind terminal = TerminalKind::Box;
   Vec3 normal{0, 0, 1};
   uint32_t material = 0;
   std::vector<HalfPlane> bounds;
+  FaceArray faces;
 
   // Deferred: resolved by the working set through expander `expander` with
   // `params` (a patch, a grid node, a generator). A search may stop at a
@@ -75,6 +62,11 @@ struct Node {
   uint32_t expander = 0;
   std::vector<double> params;
 };
+
+// Puts `child` under `parent` inline (an expansion's children): its id is
+// derived_id(child) when it is deferred, so equal descriptions share one
+// cached expansion.
+void add_inline_child(Node& parent, Node child, const Affine& to_child);
 
 using NodePtr = std::shared_ptr<const Node>;
 

@@ -24,7 +24,7 @@ class PatchExpander final : public Expander {
     out.half = d.half;
     out.summary = d.summary;
     out.material = d.material;
-    out.edges.reserve(4);
+    out.children.reserve(4);
     out.inline_children.reserve(4);
     for (const BezierPatch& sub : split4(b)) {
       OrientedBox box = fit_box(sub);
@@ -35,13 +35,7 @@ class PatchExpander final : public Expander {
         child.normal = child.summary.normal;
         child.params.clear();
       }
-      Edge e;
-      e.to_child = box.to_frame;
-      e.child = child.kind == NodeKind::Deferred ? derived_id(child) : kNoNode;
-      e.child_half = box.half;
-      e.child_summary = child.summary;
-      out.edges.push_back(e);
-      out.inline_children.push_back(std::move(child));
+      add_inline_child(out, std::move(child), box.to_frame);
     }
     return out;
   }

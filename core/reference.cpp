@@ -29,13 +29,14 @@ struct Enumerator {
       out.push_back({node, world_to_local, path, depth});
       return;
     }
-    for (size_t i = 0; i < node->edges.size(); ++i) {
-      const Edge& e = node->edges[i];
+    for (size_t i = 0; i < node->children.size(); ++i) {
+      NodeId id = node->children.id(i);
       // An expansion's children live inside it: alias them to their owner.
-      NodePtr child = node->inline_children.empty() ? nodes.get(e.child)
-                                                    : NodePtr(node, &node->inline_children[i]);
-      if (child->kind == NodeKind::Deferred) child = nodes.expand(e.child, *child);
-      walk(child, compose(e.to_child, world_to_local), extend_path(path, i), depth + 1);
+      NodePtr child =
+          node->inline_children.empty() ? nodes.get(id) : NodePtr(node, &node->inline_children[i]);
+      if (child->kind == NodeKind::Deferred) child = nodes.expand(id, *child);
+      walk(child, compose(node->children.to_child(i), world_to_local), extend_path(path, i),
+           depth + 1);
     }
   }
 };
@@ -55,7 +56,7 @@ Hit hit_record(const TerminalInstance& inst, const Ray& world, const TerminalHit
       terminal_surface(*inst.node, transform(inst.world_to_local, world), th, inst.surface);
   h.normal = normalize(inst.world_to_local.transpose_vector(at.normal));
   h.geom_normal = normalize(inst.world_to_local.transpose_vector(at.geom_normal));
-  h.material = inst.node->material;
+  h.material = at.material;
   h.surface = at.surface;
   h.depth = inst.depth;
   return h;
@@ -86,8 +87,15 @@ Hit ReferenceTracer::nearest(const Ray& world, double tmin, double tmax, uint64_
 
 double ReferenceTracer::hit_t(uint64_t surface, const Ray& world, double tmin, double tmax) const {
   for (const TerminalInstance& inst : instances_) {
-    TerminalHit th;
-    if (inst.surface == surface && instance_hit(inst, world, tmin, tmax, 0, &th)) return th.t;
+    Ray local = transform(inst.world_to_local, world);
+    // A face array's faces are named below its path.
+    if (inst.node->terminal == TerminalKind::FaceArray) {
+      for (uint32_t p = 0; p < inst.node->faces.size(); ++p)
+        if (extend_path(inst.surface, p) == surface)
+          return intersect_part(*inst.node, local, tmin, tmax, p);
+    } else if (inst.surface == surface) {
+      return intersect_part(*inst.node, local, tmin, tmax, 0);
+    }
   }
   return kInfinity;
 }
@@ -95,12 +103,9 @@ double ReferenceTracer::hit_t(uint64_t surface, const Ray& world, double tmin, d
 double ReferenceTracer::transmittance(const Ray& world, double tmin, double tmax,
                                       uint64_t exclude) const {
   double transmit = 1;
-  for (const TerminalInstance& inst : instances_) {
-    TerminalHit th;
-    if (!instance_hit(inst, world, tmin, tmax, exclude, &th)) continue;
-    uint32_t m = inst.node->material;
-    transmit *= m < scene_.materials.size() ? scene_.materials[m].transmit : 0.0;
-  }
+  for (const TerminalInstance& inst : instances_)
+    attenuate_through(*inst.node, transform(inst.world_to_local, world), tmin, tmax, inst.surface,
+                      exclude, scene_.materials, &transmit);
   return transmit;
 }
 

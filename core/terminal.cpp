@@ -1,6 +1,7 @@
 #include "core/terminal.h"
 
 #include <cmath>
+#include <stdexcept>
 #include <vector>
 
 #include "core/trace.h"
@@ -11,10 +12,16 @@ namespace boxwood {
 
 const char* terminal_kind_name(TerminalKind k) {
   switch (k) {
-    case TerminalKind::Box: return "box";
-    case TerminalKind::NormalPlane: return "normal plane";
-    case TerminalKind::VoxelCells: return "voxel cells";
-    case TerminalKind::FogBrick: return "fog brick";
+    case TerminalKind::Box:
+      return "box";
+    case TerminalKind::NormalPlane:
+      return "normal plane";
+    case TerminalKind::VoxelCells:
+      return "voxel cells";
+    case TerminalKind::FogBrick:
+      return "fog brick";
+    case TerminalKind::FaceArray:
+      return "face array";
   }
   return "unknown";
 }
@@ -30,8 +37,14 @@ std::string check_terminal(const Node& n) {
         return "a terminal's normal plane has " + std::to_string(n.params.size()) +
                " numbers, not " + std::to_string(kNormalPlaneParams);
       return "";
-    case TerminalKind::VoxelCells: return check_voxel_cells(n);
-    case TerminalKind::FogBrick: return check_fog_brick(n);
+    case TerminalKind::VoxelCells:
+      return check_voxel_cells(n);
+    case TerminalKind::FogBrick:
+      return check_fog_brick(n);
+    case TerminalKind::FaceArray:
+      if (!n.params.empty() || !n.bounds.empty())
+        return "a face array with parameters or bounds of its own";
+      return check_faces(n.faces);
   }
   return "an unknown terminal kind";
 }
@@ -45,9 +58,67 @@ bool intersect_terminal(const Node& n, const Ray& r, double tmin, double tmax, u
       return path != exclude && intersect_terminal(n, r, tmin, tmax, &hit->t);
     case TerminalKind::VoxelCells:
       return intersect_voxel_leaf(n, r, tmin, tmax, path, exclude, &hit->t, &hit->part);
-    case TerminalKind::FogBrick: return false;
+    case TerminalKind::FogBrick:
+      return false;
+    case TerminalKind::FaceArray:
+      return nearest_face(n.faces, r, tmin, tmax, path, exclude, &hit->t, &hit->part);
   }
   return false;
+}
+
+double intersect_part(const Node& n, const Ray& r, double tmin, double tmax, uint32_t part) {
+  double t;
+  switch (n.terminal) {
+    case TerminalKind::Box:
+    case TerminalKind::NormalPlane:
+      return part == 0 && intersect_terminal(n, r, tmin, tmax, &t) ? t : kInfinity;
+    case TerminalKind::VoxelCells: {
+      // A cell is taken where the ray meets it first of the leaf's cells.
+      uint32_t cell;
+      bool hit = intersect_voxel_leaf(n, r, tmin, tmax, 0, 0, &t, &cell);
+      return hit && cell == part ? t : kInfinity;
+    }
+    case TerminalKind::FogBrick:
+      return kInfinity;
+    case TerminalKind::FaceArray:
+      return part < n.faces.size() ? face_hit(n.faces, part, r, tmin, tmax) : kInfinity;
+  }
+  return kInfinity;
+}
+
+uint64_t terminal_surface_count(const Node& n) {
+  return n.terminal == TerminalKind::FaceArray ? n.faces.size() : 1;
+}
+
+namespace {
+
+double transmit_of(std::span<const Material> materials, uint32_t m) {
+  return m < materials.size() ? materials[m].transmit : 0.0;
+}
+
+}  // namespace
+
+void attenuate_through(const Node& n, const Ray& r, double tmin, double tmax, uint64_t path,
+                       uint64_t exclude, std::span<const Material> materials, double* transmit) {
+  switch (n.terminal) {
+    case TerminalKind::Box:
+    case TerminalKind::NormalPlane:
+    case TerminalKind::VoxelCells: {
+      TerminalHit h;
+      if (intersect_terminal(n, r, tmin, tmax, path, exclude, &h))
+        *transmit *= transmit_of(materials, n.material);
+      return;
+    }
+    case TerminalKind::FogBrick:
+      return;
+    case TerminalKind::FaceArray:
+      for (size_t i = 0; i < n.faces.size() && *transmit != 0.0; ++i) {
+        if (exclude != 0 && extend_path(path, i) == exclude) continue;
+        if (face_hit(n.faces, i, r, tmin, tmax) < kInfinity)
+          *transmit *= transmit_of(materials, n.faces.material(i));
+      }
+      return;
+  }
 }
 
 bool intersect_terminal(const Node& n, const Ray& r, double tmin, double tmax, double* t) {
@@ -59,6 +130,12 @@ bool intersect_terminal(const Node& n, const Ray& r, double tmin, double tmax, d
     *t = iv.t0;
     return true;
   }
+  return flat_box_hit(n.half, n.bounds, r, tmin, tmax, t);
+}
+
+bool flat_box_hit(Vec3 half, std::span<const HalfPlane> bounds, const Ray& r, double tmin,
+                  double tmax, double* t) {
+  int k = flat_axis(half);
   if (r.d[k] == 0.0) return false;
   double th = -r.o[k] / r.d[k];
   if (!(th >= tmin && th <= tmax)) return false;
@@ -74,8 +151,8 @@ bool intersect_terminal(const Node& n, const Ray& r, double tmin, double tmax, d
   double slope_u = std::fabs(r.d[ku]) * inv, slope_v = std::fabs(r.d[kv]) * inv;
   double eu = (std::fabs(r.o[ku]) + std::fabs(th * r.d[ku])) * gamma(4) + carried * (1 + slope_u);
   double ev = (std::fabs(r.o[kv]) + std::fabs(th * r.d[kv])) * gamma(4) + carried * (1 + slope_v);
-  if (std::fabs(u) > n.half[ku] + eu || std::fabs(v) > n.half[kv] + ev) return false;
-  if (!inside_bounds(n.bounds, u, v, eu, ev)) return false;
+  if (std::fabs(u) > half[ku] + eu || std::fabs(v) > half[kv] + ev) return false;
+  if (!inside_bounds(bounds, u, v, eu, ev)) return false;
   *t = th;
   return true;
 }
@@ -115,14 +192,33 @@ void set_normal_plane(Node& n, std::span<const Vec3> corners, std::span<const Ve
 
 namespace {
 
-// The normal plane's value at local point p (unit length).
-Vec3 normal_plane_at(const Node& n, Vec3 p) {
-  int k = flat_axis(n.half);
+// The normal plane q's value at local point p of a face flat along axis k
+// (unit length), or `fallback` where it vanishes.
+Vec3 normal_plane_at(const double* q, int k, Vec3 p, Vec3 fallback) {
   double u = p[(k + 1) % 3], v = p[(k + 2) % 3];
-  const double* q = n.params.data();
   Vec3 s{q[0] + u * q[3] + v * q[6], q[1] + u * q[4] + v * q[7], q[2] + u * q[5] + v * q[8]};
   double len = length(s);
-  return len > 0 ? s / len : n.normal;
+  return len > 0 ? s / len : fallback;
+}
+
+// The geometric normal of a face flat along axis k with data normal `normal`.
+Vec3 flat_normal(int k, Vec3 normal) {
+  if (k < 0) return normal;
+  Vec3 g;
+  g[k] = normal[k] < 0 ? -1.0 : 1.0;
+  return g;
+}
+
+// Face i of a face array, its normals carried into the array's frame.
+TerminalSurface face_surface(const Node& n, const Ray& r, const TerminalHit& hit, uint64_t path) {
+  const FaceArray& fa = n.faces;
+  Affine to_face = fa.to_face(hit.part);
+  Vec3 normal = fa.normal(hit.part);
+  Vec3 shading = normal;
+  if (const double* q = fa.plane(hit.part))
+    shading = normal_plane_at(q, 2, transform(to_face, r).at(hit.t), normal);
+  return {to_face.transpose_vector(shading), to_face.transpose_vector(flat_normal(2, normal)), 0,
+          extend_path(path, hit.part), fa.material(hit.part)};
 }
 
 }  // namespace
@@ -130,24 +226,44 @@ Vec3 normal_plane_at(const Node& n, Vec3 p) {
 TerminalSurface terminal_surface(const Node& n, const Ray& r, const TerminalHit& hit,
                                  uint64_t path) {
   switch (n.terminal) {
-    case TerminalKind::Box: return {n.normal, box_normal(n), 0, path};
+    case TerminalKind::Box:
+      return {n.normal, box_normal(n), 0, path, n.material};
     case TerminalKind::NormalPlane:
-      return {normal_plane_at(n, r.at(hit.t)), box_normal(n), 0, path};
+      return {normal_plane_at(n.params.data(), flat_axis(n.half), r.at(hit.t), n.normal),
+              box_normal(n), 0, path, n.material};
     case TerminalKind::VoxelCells: {
       Vec3 g = voxel_leaf_normal(n, hit.part, r.at(hit.t));
-      return {g, g, voxel_cell_diagonal(n, hit.part) / length(r.d), extend_path(path, hit.part)};
+      return {g, g, voxel_cell_diagonal(n, hit.part) / length(r.d), extend_path(path, hit.part),
+              n.material};
     }
-    case TerminalKind::FogBrick: break;
+    case TerminalKind::FogBrick:
+      break;
+    case TerminalKind::FaceArray:
+      return face_surface(n, r, hit, path);
   }
-  return {n.normal, n.normal, 0, path};
+  return {n.normal, n.normal, 0, path, n.material};
 }
 
 Vec3 box_normal(const Node& n) {
-  int k = flat_axis(n.half);
-  if (k < 0) return n.normal;
-  Vec3 g;
-  g[k] = n.normal[k] < 0 ? -1.0 : 1.0;
-  return g;
+  return flat_normal(flat_axis(n.half), n.normal);
+}
+
+Face face_of(const Node& flat, const Affine& to_face) {
+  if (flat.kind != NodeKind::Terminal || flat.half.z != 0 ||
+      (flat.terminal != TerminalKind::Box && flat.terminal != TerminalKind::NormalPlane))
+    throw std::invalid_argument("a face must be a flat terminal in its plane z = 0");
+  Face f;
+  f.to_face = to_face;
+  f.hu = flat.half.x;
+  f.hv = flat.half.y;
+  f.bounds = flat.bounds;
+  f.material = flat.material;
+  f.normal = flat.normal;
+  if (flat.terminal == TerminalKind::NormalPlane) {
+    f.has_plane = true;
+    std::copy(flat.params.begin(), flat.params.end(), f.plane.begin());
+  }
+  return f;
 }
 
 }  // namespace boxwood

@@ -41,18 +41,44 @@ uint64_t extend_path(uint64_t path, uint64_t edge) {
   return mix64(path + kGoldenGamma * (edge + 1));
 }
 
-// One link per level from the root: the map into this node's frame.
+// One link per level from the root: the map into this node's frame, the
+// root's as an affine map, a child's as its block lane's linear part (none
+// for a translation, which leaves normals as they are).
 struct Tracer::Frame {
   const Affine* map;
+  const LinearBlock* linear;
+  uint32_t lane;
   const Frame* parent;
   uint64_t path;
 
   // Carries a normal from this frame to the world: n_w = L₁ᵀ…Lₙᵀ n.
   Vec3 normal_to_world(Vec3 n) const {
-    for (const Frame* f = this; f; f = f->parent) n = f->map->transpose_vector(n);
+    for (const Frame* f = this; f; f = f->parent) {
+      if (f->map) {
+        n = f->map->transpose_vector(n);
+      } else if (f->linear) {
+        const auto& m = f->linear->m;
+        const uint32_t k = f->lane;
+        n = {m[0][0][k] * n.x + m[1][0][k] * n.y + m[2][0][k] * n.z,
+             m[0][1][k] * n.x + m[1][1][k] * n.y + m[2][1][k] * n.z,
+             m[0][2][k] * n.x + m[1][2][k] * n.y + m[2][2][k] * n.z};
+      }
+    }
     return normalize(n);
   }
 };
+
+namespace {
+
+// The frame of child i of `node`, below `parent`.
+template <class Frame>
+Frame child_frame(const Node& node, uint32_t i, const Frame& parent) {
+  const ChildBlock& b = node.children.block_at(i / kBlockLanes);
+  const LinearBlock* l = b.linear == kNoLinear ? nullptr : &node.children.linear(b);
+  return {nullptr, l, i % kBlockLanes, &parent, extend_path(parent.path, i)};
+}
+
+}  // namespace
 
 // The nearest hit in [tmin, tmax]: tmax shrinks to the best hit so far, so
 // every box entered beyond it is pruned.
@@ -91,7 +117,7 @@ Hit Tracer::nearest(RayType type, const Ray& world, double tmin, double tmax, co
   Ray r;
   if (!enter_root(type, world, tmin, tmax, &r)) return s.best;
   NodePtr root = scene_.nodes->get(scene_.root.child);
-  Frame f{&scene_.root.to_child, nullptr, kRootPath};
+  Frame f{&scene_.root.to_child, nullptr, 0, nullptr, kRootPath};
   nearest_below(s, *root, r, f, 0);
   return s.best;
 }
@@ -102,13 +128,16 @@ double Tracer::transmittance(RayType type, const Ray& world, double tmin, double
   Ray r;
   if (!enter_root(type, world, tmin, tmax, &r)) return s.transmit;
   NodePtr root = scene_.nodes->get(scene_.root.child);
-  Frame f{&scene_.root.to_child, nullptr, kRootPath};
+  Frame f{&scene_.root.to_child, nullptr, 0, nullptr, kRootPath};
   any_below(s, *root, r, f, 0);
   return s.transmit;
 }
 
-void Tracer::count_visit(RayType type, int depth) {
+void Tracer::count_visit(RayType type, int depth, const Node& node) {
   counters_.nodes_visited[static_cast<int>(type)]++;
+  // Each face of a face array is a flat box tested.
+  if (node.kind == NodeKind::Terminal && node.terminal == TerminalKind::FaceArray)
+    counters_.box_tests[static_cast<int>(type)] += node.faces.size();
   counters_.max_depth = std::max(counters_.max_depth, depth);
   if (depth > kMaxDepth)
     throw std::runtime_error("hierarchy deeper than " + std::to_string(kMaxDepth) +
@@ -117,10 +146,10 @@ void Tracer::count_visit(RayType type, int depth) {
 
 size_t Tracer::gather(RayType type, const Node& node, const Ray& r, double tmin, double tmax,
                       bool sorted) {
-  assert(node.inline_children.empty() || node.inline_children.size() == node.edges.size());
+  assert(node.inline_children.empty() || node.inline_children.size() == node.children.size());
   size_t begin = scratch_.size();
-  counters_.box_tests[static_cast<int>(type)] += node.edges.size();
-  gather_children(node.edges, r, tmin, tmax, scratch_);
+  counters_.box_tests[static_cast<int>(type)] += node.children.size();
+  gather_children(node.children, r, tmin, tmax, scratch_);
   if (sorted) {
     std::sort(scratch_.begin() + static_cast<std::ptrdiff_t>(begin), scratch_.end(),
               [](const Candidate& a, const Candidate& b) {
@@ -137,28 +166,28 @@ size_t Tracer::gather(RayType type, const Node& node, const Ray& r, double tmin,
 Tracer::Reached Tracer::reach_child(const Node& node, const Candidate& c, double size,
                                     double footprint, double tol_px, NodePtr* hold,
                                     const Node** child) {
-  const Edge& e = node.edges[c.edge];
+  NodeId id = node.children.id(c.edge);
   if (node.inline_children.empty()) {
-    *hold = scene_.nodes->get(e.child);
+    *hold = scene_.nodes->get(id);
     *child = hold->get();
   } else {
     *child = &node.inline_children[c.edge];
   }
   if ((*child)->kind != NodeKind::Deferred) return Reached::Node;
   if (tol_px > 0 && size < tol_px * footprint) return Reached::PointBox;
-  *hold = scene_.nodes->expand(e.child, **child);
+  *hold = scene_.nodes->expand(id, **child);
   *child = hold->get();
   return Reached::Node;
 }
 
-void Tracer::record_surface(NearestSearch& s, double t, const Frame& f, int depth, const Node& n,
+void Tracer::record_surface(NearestSearch& s, double t, const Frame& f, int depth,
                             const TerminalSurface& at) {
   if (t >= s.best.t) return;
   s.best.t = t;
   s.tmax = t;
   s.best.normal = f.normal_to_world(at.normal);
   s.best.geom_normal = f.normal_to_world(at.geom_normal);
-  s.best.material = n.material;
+  s.best.material = at.material;
   s.best.surface = at.surface;
   s.best.depth = depth;
   s.best.summary = false;
@@ -195,7 +224,7 @@ double Tracer::extinction(const Node& medium) const {
 // child under lod_px footprints shaded by its summary.
 void Tracer::nearest_below(NearestSearch& s, const Node& node, const Ray& r, const Frame& f,
                            int depth) {
-  count_visit(s.type, depth);
+  count_visit(s.type, depth, node);
   if (node.kind == NodeKind::Terminal) {
     if (node.terminal == TerminalKind::FogBrick) {
       // A medium is no surface: its steps in front of the best hit so far
@@ -211,7 +240,7 @@ void Tracer::nearest_below(NearestSearch& s, const Node& node, const Ray& r, con
     // The surface is described only for a hit that improves the best: a
     // voxel cell's normal is a trilinear gradient.
     if (intersect_terminal(node, r, s.tmin, s.tmax, f.path, s.exclude, &h) && h.t < s.best.t)
-      record_surface(s, h.t, f, depth, node, terminal_surface(node, r, h, f.path));
+      record_surface(s, h.t, f, depth, terminal_surface(node, r, h, f.path));
     return;
   }
   if (node.kind == NodeKind::Deferred)
@@ -222,14 +251,13 @@ void Tracer::nearest_below(NearestSearch& s, const Node& node, const Ray& r, con
     Candidate c = scratch_[i];  // a copy: children push onto scratch_
     assert(i == begin || scratch_[i - 1].t0 <= c.t0);
     if (c.t0 > s.tmax) break;  // in order: the rest are farther still
-    const Edge& e = node.edges[c.edge];
-    Frame cf{&e.to_child, &f, extend_path(f.path, c.edge)};
+    Frame cf = child_frame(node, c.edge, f);
     // The child's size along the ray, against one pixel's footprint where the
     // ray enters it (both in world units).
-    double size = 2 * length(e.child_half) / length(c.ray.d);
+    double size = 2 * length(node.children.half(c.edge)) / length(c.ray.d);
     double footprint = s.fp.width0 + s.fp.spread * std::max(c.t0, 0.0);
     if (s.fp.lod_px > 0 && c.t0 > 0 && size < s.fp.lod_px * footprint) {
-      record_summary(s, std::max(c.t0, s.tmin), cf, depth + 1, e.child_summary, size);
+      record_summary(s, std::max(c.t0, s.tmin), cf, depth + 1, node.children.summary(c.edge), size);
       continue;
     }
     NodePtr hold;
@@ -237,7 +265,7 @@ void Tracer::nearest_below(NearestSearch& s, const Node& node, const Ray& r, con
     if (reach_child(node, c, size, footprint, s.fp.tol_px, &hold, &child) == Reached::PointBox) {
       if (cf.path != s.exclude && c.t0 > s.tmin) {
         Vec3 n = child->summary.normal;
-        record_surface(s, c.t0, cf, depth + 1, *child, {n, n, size, cf.path});
+        record_surface(s, c.t0, cf, depth + 1, {n, n, size, cf.path, child->material});
       }
       continue;
     }
@@ -250,7 +278,7 @@ void Tracer::nearest_below(NearestSearch& s, const Node& node, const Ray& r, con
 // light, until it is all gone. No resolution clipping: shadows search to the
 // terminals.
 void Tracer::any_below(AnySearch& s, const Node& node, const Ray& r, const Frame& f, int depth) {
-  count_visit(s.type, depth);
+  count_visit(s.type, depth, node);
   if (node.kind == NodeKind::Terminal) {
     if (node.terminal == TerminalKind::FogBrick) {
       double ext = extinction(node);
@@ -260,8 +288,7 @@ void Tracer::any_below(AnySearch& s, const Node& node, const Ray& r, const Frame
       s.transmit *= std::exp(-optical_depth);
       return;
     }
-    TerminalHit h;
-    if (intersect_terminal(node, r, s.tmin, s.tmax, f.path, s.exclude, &h)) attenuate(s, node);
+    attenuate_through(node, r, s.tmin, s.tmax, f.path, s.exclude, scene_.materials, &s.transmit);
     return;
   }
   if (node.kind == NodeKind::Deferred)
@@ -271,9 +298,8 @@ void Tracer::any_below(AnySearch& s, const Node& node, const Ray& r, const Frame
   for (size_t i = begin; i < scratch_.size() && !s.done(); ++i) {
     Candidate c = scratch_[i];  // a copy: children push onto scratch_
     if (c.t0 > s.tmax) continue;
-    const Edge& e = node.edges[c.edge];
-    Frame cf{&e.to_child, &f, extend_path(f.path, c.edge)};
-    double size = 2 * length(e.child_half) / length(c.ray.d);
+    Frame cf = child_frame(node, c.edge, f);
+    double size = 2 * length(node.children.half(c.edge)) / length(c.ray.d);
     double footprint = s.fp.width0 + s.fp.spread * std::max(c.t0, 0.0);
     NodePtr hold;
     const Node* child;

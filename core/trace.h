@@ -100,18 +100,19 @@ class Tracer {
   void nearest_below(NearestSearch& s, const Node& node, const Ray& r, const Frame& f, int depth);
   void any_below(AnySearch& s, const Node& node, const Ray& r, const Frame& f, int depth);
 
-  // What both share: entering the root, counting a visit, the children a ray
+  // What both share: entering the root, counting a visit (and a face array's
+  // faces as box tests), the children a ray
   // pierces (appended to scratch_ from the returned index) and the node behind
   // a pierced child.
   bool enter_root(RayType type, const Ray& world, double tmin, double tmax, Ray* local);
-  void count_visit(RayType type, int depth);
+  void count_visit(RayType type, int depth, const Node& node);
   size_t gather(RayType type, const Node& node, const Ray& r, double tmin, double tmax,
                 bool sorted);
   enum class Reached { Node, PointBox };
   Reached reach_child(const Node& node, const Candidate& c, double size, double footprint,
                       double tol_px, NodePtr* hold, const Node** child);
 
-  void record_surface(NearestSearch& s, double t, const Frame& f, int depth, const Node& n,
+  void record_surface(NearestSearch& s, double t, const Frame& f, int depth,
                       const TerminalSurface& at);
   void record_summary(NearestSearch& s, double t, const Frame& f, int depth, const Summary& sum,
                       double size);

@@ -112,16 +112,6 @@ Affine branch_to_node(const Branch& b) {
   return Affine::translate(-(bb.lo + bb.hi) / 2);
 }
 
-void add_inline(Node& parent, Node child, const Affine& to_child) {
-  Edge e;
-  e.to_child = to_child;
-  e.child = child.kind == NodeKind::Deferred ? derived_id(child) : kNoNode;
-  e.child_half = child.half;
-  e.child_summary = child.summary;
-  parent.edges.push_back(e);
-  parent.inline_children.push_back(std::move(child));
-}
-
 // A square trunk segment: four rectangles around the axis, z from 0 to 1.
 Node trunk(uint32_t bark, Affine* to_trunk) {
   Node side;
@@ -136,7 +126,7 @@ Node trunk(uint32_t bark, Affine* to_trunk) {
     Affine rz = Affine::rotate({0, 0, 1}, 90.0 * k);
     // The rectangle's frame: x across the face, y up the axis, z out of the face.
     Affine face = compose(rz, Affine::from_basis({0, 1, 0}, {0, 0, 1}, {1, 0, 0}, {kRadius, 0, 0}));
-    add_inline(t, side, *face.inverse());
+    add_inline_child(t, side, *face.inverse());
   }
   *to_trunk = Affine::translate({0, 0, -0.5});
   return t;
@@ -155,15 +145,15 @@ class TreeExpander final : public Expander {
     out.material = d.material;
     Affine to_trunk;
     Node t = trunk(b.bark, &to_trunk);
-    add_inline(out, std::move(t), compose(to_trunk, node_to_branch));
+    add_inline_child(out, std::move(t), compose(to_trunk, node_to_branch));
     if (b.depth == 0) {
       for (int k = 0; k < 4; ++k) {
         Affine leaf_to_node;
         double area;
         Node leaf = polygon_node(kLeaf, b.leaf, &leaf_to_node, &area);
         leaf.summary.normal = leaf.normal;
-        add_inline(out, std::move(leaf),
-                   compose(leaf_to_node, compose(*leaf_place(k).inverse(), node_to_branch)));
+        add_inline_child(out, std::move(leaf),
+                         compose(leaf_to_node, compose(*leaf_place(k).inverse(), node_to_branch)));
       }
       return out;
     }
@@ -173,7 +163,7 @@ class TreeExpander final : public Expander {
       child.summary = d.summary;
       Affine to_child =
           compose(branch_to_node(c), compose(*child_place(b, i).inverse(), node_to_branch));
-      add_inline(out, std::move(child), to_child);
+      add_inline_child(out, std::move(child), to_child);
     }
     return out;
   }

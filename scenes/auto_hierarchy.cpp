@@ -159,9 +159,10 @@ Placed Builder::build(std::vector<uint32_t> ids, int depth) {
     centre_[k] = box_[k].centre();
     all.add(box_[k]);
   }
+  // Groups of local indices (into ids, box_ and centre_).
   std::vector<std::vector<uint32_t>> groups;
   if (ids.size() <= static_cast<size_t>(o_.leaf)) {
-    for (uint32_t id : ids) groups.push_back({id});
+    for (uint32_t k = 0; k < ids.size(); ++k) groups.push_back({k});
   } else {
     std::vector<uint32_t> order(ids.size());
     std::iota(order.begin(), order.end(), 0u);
@@ -187,22 +188,52 @@ Placed Builder::build(std::vector<uint32_t> ids, int depth) {
     }
     for (const Cluster& c : clusters) {
       std::vector<uint32_t> g;
-      for (size_t i = c.begin; i < c.end; ++i) g.push_back(ids[order[i]]);
+      for (size_t i = c.begin; i < c.end; ++i) g.push_back(order[i]);
       groups.push_back(std::move(g));
     }
   }
-  ids.clear();
-  ids.shrink_to_fit();
+  // Children that are single faces go into one face array; the rest are
+  // built below (or made, for single items).
+  // (Faces first: building below reuses box_.)
+  std::vector<FaceItem> faces;
+  Bounds face_box;
+  for (const auto& g : groups) {
+    if (g.size() == 1 && items_.is_face(ids[g[0]])) {
+      faces.push_back(items_.make_face(ids[g[0]]));
+      face_box.add(box_[g[0]]);
+    }
+  }
   std::vector<Placed> children;
   children.reserve(groups.size());
-  for (auto& g : groups) {
-    Placed p = build(std::move(g), depth + 1);
+  for (const auto& g : groups) {
+    if (g.size() == 1 && items_.is_face(ids[g[0]])) continue;
+    std::vector<uint32_t> sub;
+    sub.reserve(g.size());
+    for (uint32_t k : g) sub.push_back(ids[k]);
+    Placed p = build(std::move(sub), depth + 1);
     p.place = compose(to_frame, p.place);
     children.push_back(std::move(p));
   }
+  ids.clear();
+  ids.shrink_to_fit();
   Vec3 pad{pad_, pad_, pad_};
-  Part part = builder_.group(children, all.lo - pad, all.hi + pad);
-  // The group was built in the node's axes; its definition frame is the items'.
+  std::vector<PlacedFace> placed_faces;
+  for (const FaceItem& f : faces) placed_faces.push_back({&f, to_frame});
+  Part part;
+  if (children.empty()) {
+    part = builder_.face_array(placed_faces, all.lo - pad, all.hi + pad);
+  } else {
+    if (faces.size() == 1) {
+      Part p = builder_.add_face(std::move(faces[0]));
+      children.push_back({p, to_frame});
+    } else if (faces.size() > 1) {
+      // The array is built in the node's axes, as the group is.
+      Part fa = builder_.face_array(placed_faces, face_box.lo - pad, face_box.hi + pad);
+      children.push_back({fa, Affine::identity()});
+    }
+    part = builder_.group(children, all.lo - pad, all.hi + pad);
+  }
+  // The node was built in its axes; its definition frame is the items'.
   part.def_to_node = compose(part.def_to_node, to_frame);
   return {part, Affine::identity()};
 }
@@ -252,11 +283,13 @@ double expected_box_tests(NodeSource& nodes, const Edge& root, double region_are
     NodePtr n = nodes.get(id);
     double s = 0;
     if (n->kind == NodeKind::Interior) {
-      s = half_area(n->half) * static_cast<double>(n->edges.size());
-      for (const Edge& e : n->edges) {
-        double scale2 = std::pow(std::fabs(e.to_child.determinant()), -2.0 / 3.0);
-        s += self(self, e.child) * scale2;
+      s = half_area(n->half) * static_cast<double>(n->children.size());
+      for (size_t i = 0; i < n->children.size(); ++i) {
+        double scale2 = std::pow(std::fabs(n->children.to_child(i).determinant()), -2.0 / 3.0);
+        s += self(self, n->children.id(i)) * scale2;
       }
+    } else if (n->kind == NodeKind::Terminal && n->terminal == TerminalKind::FaceArray) {
+      s = half_area(n->half) * static_cast<double>(n->faces.size());  // each face a test
     }
     memo[id] = s;
     return s;

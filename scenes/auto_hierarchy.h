@@ -8,6 +8,7 @@
 // children(node).
 #pragma once
 #include <span>
+#include <stdexcept>
 #include <vector>
 
 #include "core/builder.h"
@@ -25,15 +26,20 @@ struct HierarchyOptions {
 void check_options(const HierarchyOptions& o);
 
 // What the hierarchy is built over. Items are made only when their parent is
-// assembled, so a large mesh never holds a Part per triangle at once.
+// assembled, so a large mesh never holds a Part per triangle at once. An item
+// may be a flat face: the faces a node would take as children go into one
+// face array instead (core/face_array.h), with no node of their own.
 class HierarchyItems {
  public:
   virtual ~HierarchyItems() = default;
   virtual size_t size() const = 0;
   // Points whose hull bounds item i, in the frame the hierarchy is built in.
   virtual void points(size_t i, std::vector<Vec3>* out) const = 0;
-  // Builds item i (called exactly once per item).
+  // Builds item i (called exactly once per item, by make or make_face).
   virtual Placed make(size_t i) = 0;
+  // Whether item i is a face, and the face (in the items' frame).
+  virtual bool is_face(size_t) const { return false; }
+  virtual FaceItem make_face(size_t) { throw std::logic_error("not a face"); }
 };
 
 // The corners of a placed part's box, in its parent's frame.
@@ -54,8 +60,9 @@ Placed build_hierarchy(GraphBuilder& builder, HierarchyItems& items, const Hiera
 // uniformly distributed lines through a convex region of surface area
 // `region_area` (in the root box's frame) that holds the root's box — by
 // default the root's box itself — counting the root's own test. Shared nodes
-// are walked once; an edge's scale is applied to the areas below it. Two
-// hierarchies compare only over the same region (an oriented root is smaller).
+// are walked once; an edge's scale is applied to the areas below it; each face
+// of a face array is a box test. Two hierarchies compare only over the same
+// region (an oriented root is smaller).
 double expected_box_tests(NodeSource& nodes, const Edge& root, double region_area = 0);
 
 }  // namespace boxwood

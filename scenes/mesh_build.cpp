@@ -49,7 +49,7 @@ PointKey key_of(Vec3 p) {
 }
 
 FaceTable make_faces(const Mesh& m, std::span<const uint32_t> materials, uint32_t fallback,
-                 MeshStats* st) {
+                     MeshStats* st) {
   FaceTable c;
   c.file_normals = &m.normals;
   std::unordered_map<PointKey, uint32_t, PointHash> welded;
@@ -140,9 +140,8 @@ Piece piece_from(const FaceTable& c, const Mesh& m, std::span<const uint32_t> fa
 // plus an index into placed_: a large mesh holds 4 bytes per face here.
 class MeshItems final : public HierarchyItems {
  public:
-  MeshItems(MemoryGraph& g, GraphBuilder& b, const FaceTable& c, const std::string& origin,
-            MeshStats* st)
-      : graph_(g), builder_(b), faces_(c), origin_(origin), st_(st) {}
+  MeshItems(GraphBuilder& b, const FaceTable& c, const std::string& origin, MeshStats* st)
+      : builder_(b), faces_(c), origin_(origin), st_(st) {}
 
   void add_face(uint32_t c) { items_.push_back(c); }
   void add_placed(const Placed& p) {
@@ -160,25 +159,30 @@ class MeshItems final : public HierarchyItems {
   Placed make(size_t i) override {
     uint32_t it = items_[i];
     if (it & kPlaced) return placed_[it & ~kPlaced];
+    return {builder_.add_face(make_face(i)), Affine::identity()};
+  }
+  bool is_face(size_t i) const override { return !(items_[i] & kPlaced); }
+  FaceItem make_face(size_t i) override {
+    uint32_t it = items_[i];
     std::vector<Vec3> pts;
     points(i, &pts);
-    Part p;
+    FaceItem f;
     try {
-      p = builder_.polygon(pts, faces_.material[it], faces_.widen);
+      f = builder_.face(pts, faces_.material[it], faces_.widen);
     } catch (const std::invalid_argument& e) {
       throw MeshError(origin_ + ": a face cannot be built: " + e.what());
     }
-    shade_by_file_normals(it, p);
+    shade_by_file_normals(it, f);
     st_->terminals++;
-    return {p, Affine::identity()};
+    return f;
   }
 
  private:
   // Where the file gives normals, they are interpolated across the face (its
   // normal plane, core/terminal.h); their mean is the face's Node::normal, for
   // summaries. Both are in the face's frame, on the side of its geometric normal.
-  void shade_by_file_normals(uint32_t face, const Part& p) {
-    auto to_node = p.def_to_node.inverse();  // normals map by its transpose
+  void shade_by_file_normals(uint32_t face, FaceItem& f) {
+    auto to_node = f.def_to_node.inverse();  // normals map by its transpose
     if (!to_node) return;
     std::vector<Vec3> corners, normals;
     Vec3 mean{0, 0, 0};
@@ -187,12 +191,12 @@ class MeshItems final : public HierarchyItems {
       if (n == kNoIndex) return;
       Vec3 local = normalize(to_node->transpose_vector((*faces_.file_normals)[n]));
       if (!is_finite(local)) return;
-      corners.push_back(p.def_to_node.point(faces_.points[faces_.corners[k]]));
+      corners.push_back(f.def_to_node.point(faces_.points[faces_.corners[k]]));
       normals.push_back(local);
       mean += local;
     }
     if (!(length(mean) > 0.5)) return;  // normals that cancel out: keep the face's
-    Node& node = graph_.at(p.node);
+    Node& node = f.node;
     Vec3 g = box_normal(node);
     for (Vec3& n : normals)
       if (dot(n, g) < 0) n = -n;
@@ -202,7 +206,6 @@ class MeshItems final : public HierarchyItems {
   }
 
   static constexpr uint32_t kPlaced = 0x80000000u;
-  MemoryGraph& graph_;
   GraphBuilder& builder_;
   const FaceTable& faces_;
   const std::string& origin_;
@@ -236,6 +239,9 @@ class FileBuilder {
   Placed shared_part(uint32_t piece);
   std::optional<Placed> node_part(uint32_t node, int depth);
   Placed group_of(const std::vector<Placed>& items);
+  // Nodes built since node `before`, a face array's faces counting one each
+  // (each was a node of its own before face arrays): what sharing saves.
+  uint64_t built_since(NodeId before) const;
 
   MemoryGraph& graph_;
   GraphBuilder& builder_;
@@ -246,7 +252,7 @@ class FileBuilder {
   MeshStats* st_;
   const std::string& origin_;
 
-  std::vector<FaceTable> faces_;                                     // per mesh drawn
+  std::vector<FaceTable> faces_;                                 // per mesh drawn
   std::vector<std::vector<uint32_t>> piece_of_face_;             // per mesh
   std::vector<std::vector<std::vector<uint32_t>>> piece_faces_;  // per mesh, per piece
   std::vector<char> drawn_;
@@ -266,6 +272,15 @@ class FileBuilder {
   };
   std::unordered_map<uint64_t, std::vector<Subtree>> subtrees_;
 };
+
+uint64_t FileBuilder::built_since(NodeId before) const {
+  uint64_t n = 0;
+  for (NodeId id = before; id < graph_.end_id(); ++id) {
+    const Node& node = graph_.at(id);
+    n += 1 + (node.kind == NodeKind::Terminal ? node.faces.size() : 0);
+  }
+  return n;
+}
 
 void FileBuilder::prepare_meshes() {
   drawn_.assign(file_.meshes.size(), 0);
@@ -325,10 +340,10 @@ Placed FileBuilder::shared_part(uint32_t s) {
   if (!shared_built_[orig]) {
     const PieceRef& r = shared_[orig];
     NodeId before = graph_.end_id();
-    MeshItems items(graph_, builder_, faces_[r.mesh], origin_, st_);
+    MeshItems items(builder_, faces_[r.mesh], origin_, st_);
     for (uint32_t k : piece_faces_[r.mesh][r.piece]) items.add_face(k);
     shared_built_[orig] = build_hierarchy(builder_, items, o_.hierarchy);
-    shared_nodes_[orig] = graph_.end_id() - before;
+    shared_nodes_[orig] = built_since(before);
   }
   Placed p = *shared_built_[orig];
   if (orig != s) {
@@ -342,7 +357,7 @@ Placed FileBuilder::shared_part(uint32_t s) {
 std::optional<Placed> FileBuilder::mesh_part(uint32_t m) {
   if (mesh_built_[m]) return *mesh_built_[m];
   const FaceTable& c = faces_[m];
-  MeshItems items(graph_, builder_, c, origin_, st_);
+  MeshItems items(builder_, c, origin_, st_);
   std::vector<char> placed(piece_faces_[m].size(), 0);
   for (uint32_t k = 0; k < c.size(); ++k) {
     uint32_t p = piece_of_face_[m][k];
@@ -410,7 +425,7 @@ Placed FileBuilder::group_of(const std::vector<Placed>& items) {
   NodeId before = graph_.end_id();
   PlacedItems pi(items);
   Placed built = build_hierarchy(builder_, pi, o_.hierarchy);
-  if (o_.share && seen.size() < 16) seen.push_back({items, built, graph_.end_id() - before});
+  if (o_.share && seen.size() < 16) seen.push_back({items, built, built_since(before)});
   return built;
 }
 

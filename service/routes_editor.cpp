@@ -31,11 +31,11 @@ const char* kind_name(NodeKind k) {
 
 json node_json(NodeId id, const Node& n) {
   json edges = json::array();
-  for (size_t i = 0; i < n.edges.size(); ++i)
+  for (size_t i = 0; i < n.children.size(); ++i)
     edges.push_back({{"index", i},
-                     {"child", n.edges[i].child},
-                     {"to_child", affine_json(n.edges[i].to_child)},
-                     {"child_half", vec_json(n.edges[i].child_half)}});
+                     {"child", n.children.id(i)},
+                     {"to_child", affine_json(n.children.to_child(i))},
+                     {"child_half", vec_json(n.children.half(i))}});
   json j = {{"id", id},
             {"kind", kind_name(n.kind)},
             {"half", vec_json(n.half)},
@@ -46,6 +46,7 @@ json node_json(NodeId id, const Node& n) {
     j["normal"] = vec_json(n.normal);
     j["material"] = n.material;
     j["bounds"] = n.bounds.size();
+    if (n.terminal == TerminalKind::FaceArray) j["faces"] = n.faces.size();
   }
   if (n.kind == NodeKind::Deferred) {
     j["expander"] = n.expander;
@@ -86,7 +87,7 @@ void get_node(ServiceState& st, const httplib::Request& req, httplib::Response& 
                     "scene '" + r->served->name + "' has no node " + std::string(req.matches[2]));
   }
   // A deleted node's slot (store_edit.h) is no node.
-  if (n->kind == NodeKind::Interior && n->edges.empty())
+  if (n->kind == NodeKind::Interior && n->children.empty())
     throw HttpError(404,
                     "scene '" + r->served->name + "' has no node " + std::string(req.matches[2]));
   json j = node_json(id, *n);
@@ -222,7 +223,7 @@ void create_node(ServiceState& st, const httplib::Request& req, httplib::Respons
       Edge edge;
       edge.child = whole(e, "child");
       edge.to_child = edge_map(e);
-      n.edges.push_back(edge);
+      n.children.push_back(edge);
     }
   } else {
     throw HttpError(400, "'kind' must be \"terminal\" or \"interior\"");

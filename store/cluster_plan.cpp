@@ -63,8 +63,9 @@ class Planner {
       placed_[id - first_] = true;
       current_.push_back(id);
       bytes_ += size;
-      for (const Edge& e : g_.at(id).edges)
-        if (held(e.child) && !placed(e.child)) queue.push_back(e.child);
+      const ChildBlocks& children = g_.at(id).children;
+      for (size_t i = 0; i < children.size(); ++i)
+        if (held(children.id(i)) && !placed(children.id(i))) queue.push_back(children.id(i));
     }
   }
 

@@ -1,5 +1,7 @@
 #include "store/record.h"
 
+#include <cmath>
+
 #include "core/terminal.h"
 #include "store/crc32.h"
 #include "store/format.h"
@@ -8,11 +10,17 @@ namespace boxwood {
 
 namespace {
 
-// The fewest bytes an edge, a half-plane and a parameter take: a count that
-// claims more of them than the bytes left could hold is damage, not a reason
-// to allocate.
-constexpr size_t kMinEdgeBytes = 1 + 3 * 8 + 1 + 3 * 8 + 7 * 8;
+// The fewest bytes an edge, a half-plane, a face and a parameter take: a
+// count that claims more of them than the bytes left could hold is damage, not
+// a reason to allocate.
+constexpr size_t kMinEdgeBytes = 1 + 1 + 3 * 8 + 7 * 8;
 constexpr size_t kHalfPlaneBytes = 3 * 8;
+constexpr size_t kMinFaceBytes = 12 * 8 + 2 * 8 + 1 + 1 + 1;
+
+// How an edge's map is written (its flags byte).
+enum MapCode : uint8_t { kMapGeneral = 0, kMapTranslation = 1, kMapIdentity = 2 };
+// A face's flags byte: which optional parts follow.
+enum FaceFlags : uint8_t { kFaceNormal = 1, kFacePlane = 2 };
 
 template <class Out>
 void put_vec3(Out& out, Vec3 v) {
@@ -51,12 +59,20 @@ bool linear_is_identity(const Affine& a) {
   return true;
 }
 
+bool positive_zero(double v) {
+  return v == 0 && !std::signbit(v);
+}
+
 template <class Out>
 void put_edge(Out& out, const Edge& e, IdRemap remap) {
+  Vec3 t = e.to_child.translation();
   bool translation_only = linear_is_identity(e.to_child);
-  out.u8(translation_only ? 1 : 0);
-  if (translation_only) {
-    put_vec3(out, e.to_child.translation());
+  bool identity =
+      translation_only && positive_zero(t.x) && positive_zero(t.y) && positive_zero(t.z);
+  out.u8(identity ? kMapIdentity : translation_only ? kMapTranslation : kMapGeneral);
+  if (identity) {
+  } else if (translation_only) {
+    put_vec3(out, t);
   } else {
     for (const auto& row : e.to_child.m)
       for (double v : row) out.f64(v);
@@ -64,6 +80,36 @@ void put_edge(Out& out, const Edge& e, IdRemap remap) {
   out.varint(remap(e.child));
   put_vec3(out, e.child_half);
   put_summary(out, e.child_summary);
+}
+
+template <class Out>
+void put_half_planes(Out& out, std::span<const HalfPlane> bounds) {
+  out.varint(bounds.size());
+  for (const HalfPlane& h : bounds) {
+    out.f64(h.a);
+    out.f64(h.b);
+    out.f64(h.c);
+  }
+}
+
+template <class Out>
+void put_faces(Out& out, const FaceArray& fa) {
+  out.varint(fa.size());
+  for (size_t i = 0; i < fa.size(); ++i) {
+    Face f = fa[i];
+    for (const auto& row : f.to_face.m)
+      for (double v : row) out.f64(v);
+    out.f64(f.hu);
+    out.f64(f.hv);
+    put_half_planes(out, f.bounds);
+    out.varint(f.material);
+    bool plain_normal = f.normal.x == 0 && f.normal.y == 0 && f.normal.z == 1 &&
+                        !std::signbit(f.normal.x) && !std::signbit(f.normal.y);
+    out.u8(static_cast<uint8_t>((plain_normal ? 0 : kFaceNormal) | (f.has_plane ? kFacePlane : 0)));
+    if (!plain_normal) put_vec3(out, f.normal);
+    if (f.has_plane)
+      for (double q : f.plane) out.f64(q);
+  }
 }
 
 template <class Out>
@@ -75,21 +121,17 @@ void put_node(Out& out, const Node& n, IdRemap remap) {
   put_summary(out, n.summary);
   switch (n.kind) {
     case NodeKind::Interior:
-      out.varint(n.edges.size());
-      for (const Edge& e : n.edges) put_edge(out, e, remap);
+      out.varint(n.children.size());
+      for (const Edge& e : n.children) put_edge(out, e, remap);
       break;
     case NodeKind::Terminal:
       out.u8(static_cast<uint8_t>(n.terminal));
       put_vec3(out, n.normal);
       out.varint(n.material);
-      out.varint(n.bounds.size());
-      for (const HalfPlane& h : n.bounds) {
-        out.f64(h.a);
-        out.f64(h.b);
-        out.f64(h.c);
-      }
+      put_half_planes(out, n.bounds);
       out.varint(n.params.size());
       for (double p : n.params) out.f64(p);
+      if (n.terminal == TerminalKind::FaceArray) put_faces(out, n.faces);
       break;
     case NodeKind::Deferred:
       out.varint(n.expander);
@@ -111,6 +153,36 @@ size_t get_count(ByteReader& in, size_t item_bytes, const char* what) {
   uint64_t n = in.varint();
   if (n > in.remaining() / item_bytes) in.fail(std::string("a ") + what + " count too large");
   return static_cast<size_t>(n);
+}
+
+void get_half_planes(ByteReader& in, std::vector<HalfPlane>* out) {
+  out->resize(get_count(in, kHalfPlaneBytes, "half-plane"));
+  for (HalfPlane& h : *out) {
+    h.a = in.f64();
+    h.b = in.f64();
+    h.c = in.f64();
+  }
+}
+
+void get_faces(ByteReader& in, FaceArray* out) {
+  size_t n = get_count(in, kMinFaceBytes, "face");
+  out->reserve(n);
+  for (size_t i = 0; i < n; ++i) {
+    Face f;
+    for (auto& row : f.to_face.m)
+      for (double& v : row) v = in.f64();
+    f.hu = in.f64();
+    f.hv = in.f64();
+    get_half_planes(in, &f.bounds);
+    f.material = get_u32_varint(in, "a material index");
+    uint8_t flags = in.u8();
+    if (flags > (kFaceNormal | kFacePlane)) in.fail("unknown face flags");
+    if (flags & kFaceNormal) f.normal = get_vec3(in);
+    f.has_plane = (flags & kFacePlane) != 0;
+    if (f.has_plane)
+      for (double& q : f.plane) q = in.f64();
+    out->push_back(f);
+  }
 }
 
 // The bytes of `blob` before its trailing CRC-32, which must match them (the
@@ -138,11 +210,11 @@ void encode_edge(const Edge& e, ByteWriter& out, IdRemap remap) {
 
 Edge decode_edge(ByteReader& in) {
   Edge e;
-  uint8_t flags = in.u8();
-  if (flags > 1) in.fail("unknown edge flags");
-  if (flags & 1) {
+  uint8_t code = in.u8();
+  if (code > kMapIdentity) in.fail("an unknown edge map code");
+  if (code == kMapTranslation) {
     e.to_child = Affine::translate(get_vec3(in));
-  } else {
+  } else if (code == kMapGeneral) {
     for (auto& row : e.to_child.m)
       for (double& v : row) v = in.f64();
   }
@@ -171,8 +243,9 @@ Node decode_node(ByteReader& in) {
   n.summary = get_summary(in);
   switch (n.kind) {
     case NodeKind::Interior: {
-      n.edges.resize(get_count(in, kMinEdgeBytes, "edge"));
-      for (Edge& e : n.edges) e = decode_edge(in);
+      size_t m = get_count(in, kMinEdgeBytes, "edge");
+      n.children.reserve(m);
+      for (size_t i = 0; i < m; ++i) n.children.push_back(decode_edge(in));
       break;
     }
     case NodeKind::Terminal: {
@@ -181,14 +254,10 @@ Node decode_node(ByteReader& in) {
       n.terminal = static_cast<TerminalKind>(terminal);
       n.normal = get_vec3(in);
       n.material = get_u32_varint(in, "a material index");
-      n.bounds.resize(get_count(in, kHalfPlaneBytes, "half-plane"));
-      for (HalfPlane& h : n.bounds) {
-        h.a = in.f64();
-        h.b = in.f64();
-        h.c = in.f64();
-      }
+      get_half_planes(in, &n.bounds);
       n.params.resize(get_count(in, 8, "parameter"));
       for (double& p : n.params) p = in.f64();
+      if (n.terminal == TerminalKind::FaceArray) get_faces(in, &n.faces);
       // Each kind's parameters are checked here, so a damaged record is
       // refused on reading rather than misread on a ray.
       if (std::string why = check_terminal(n); !why.empty()) in.fail(why);

@@ -26,7 +26,7 @@ std::string id_text(NodeId id) {
 // A deleted node's slot: an interior node without edges (nothing else is one;
 // the editor never lets a live node lose its last edge).
 bool is_tombstone(const Node& n) {
-  return n.kind == NodeKind::Interior && n.edges.empty();
+  return n.kind == NodeKind::Interior && n.children.empty();
 }
 
 Affine invert(const Affine& a, const char* what) {
@@ -42,7 +42,7 @@ Affine invert(const Affine& a, const char* what) {
 void fit(Node& n) {
   Vec3 h{0, 0, 0}, normal{0, 0, 0}, albedo{0, 0, 0};
   double coverage = 0;
-  for (const Edge& e : n.edges) {
+  for (const Edge& e : n.children) {
     Affine to_parent = invert(e.to_child, "an edge's map");
     Vec3 c = e.child_half;
     for (int i = 0; i < 8; ++i)
@@ -54,7 +54,7 @@ void fit(Node& n) {
   }
   // A few ulps of room: the corners were mapped with rounding.
   n.half = h + abs(h) * 1e-12;
-  double k = static_cast<double>(n.edges.size());
+  double k = static_cast<double>(n.children.size());
   n.summary = {length(normal) > 0 ? normalize(normal) : Vec3{0, 0, 1}, albedo / k, coverage / k};
 }
 
@@ -110,8 +110,8 @@ class StoreEditor::Txn {
     std::vector<std::pair<NodeId, size_t>> out;
     for (auto& [c, nodes] : clusters_)
       for (size_t slot = 0; slot < nodes.size(); ++slot)
-        for (size_t i = 0; i < nodes[slot].edges.size(); ++i)
-          if (nodes[slot].edges[i].child == child) out.push_back({stored_id(c, slot), i});
+        for (size_t i = 0; i < nodes[slot].children.size(); ++i)
+          if (nodes[slot].children.id(i) == child) out.push_back({stored_id(c, slot), i});
     return out;
   }
 
@@ -124,7 +124,8 @@ class StoreEditor::Txn {
       stack.pop_back();
       if (id == to) return true;
       if (!seen.insert(id).second) continue;
-      for (const Edge& e : at(id).edges) stack.push_back(e.child);
+      const ChildBlocks& children = at(id).children;
+      for (size_t i = 0; i < children.size(); ++i) stack.push_back(children.id(i));
     }
     return false;
   }
@@ -145,9 +146,11 @@ class StoreEditor::Txn {
       root_.child_summary = s;
     }
     for (auto [parent, i] : parents(id)) {
-      Edge& e = changed(parent).edges[i];
+      ChildBlocks& children = changed(parent).children;
+      Edge e = children[i];
       e.child_half = h;
       e.child_summary = s;
+      children.set(i, e);
       refit(parent);
     }
   }
@@ -297,12 +300,12 @@ NodeId StoreEditor::create_node(const Node& spec) {
       n.material = spec.material;
       n.summary = {n.normal, t.scene().materials[n.material].diffuse, 1};
     } else if (spec.kind == NodeKind::Interior) {
-      if (spec.edges.empty())
+      if (spec.children.empty())
         fail(EditError::Kind::Invalid, "an interior node needs at least one edge");
-      for (const Edge& e : spec.edges) {
+      for (const Edge& e : spec.children) {
         const Node& child = t.at(e.child);
         invert(e.to_child, "an edge's map");
-        n.edges.push_back({e.to_child, e.child, child.half, child.summary});
+        n.children.push_back({e.to_child, e.child, child.half, child.summary});
       }
       fit(n);
     } else {
@@ -324,15 +327,15 @@ size_t StoreEditor::add_edge(NodeId parent, NodeId child, const Affine& to_child
            "an edge " + id_text(parent) + " -> " + id_text(child) + " would make a cycle");
     Edge e{to_child, child, c.half, c.summary};
     Node& pw = t.changed(parent);
-    pw.edges.push_back(e);
+    pw.children.push_back(e);
     t.refit(parent);
-    return t.at(parent).edges.size() - 1;
+    return t.at(parent).children.size() - 1;
   });
 }
 
 namespace {
 void check_index(const Node& n, NodeId id, size_t index) {
-  if (index >= n.edges.size())
+  if (index >= n.children.size())
     fail(EditError::Kind::NotFound,
          "node " + id_text(id) + " has no edge " + std::to_string(index));
 }
@@ -342,7 +345,10 @@ void StoreEditor::set_edge(NodeId parent, size_t index, const Affine& to_child) 
   edit([&](Txn& t) {
     invert(to_child, "the edge's map");
     check_index(t.at(parent), parent, index);
-    t.changed(parent).edges[index].to_child = to_child;
+    ChildBlocks& children = t.changed(parent).children;
+    Edge e = children[index];
+    e.to_child = to_child;
+    children.set(index, e);
     t.refit(parent);
     return 0;
   });
@@ -352,10 +358,10 @@ void StoreEditor::remove_edge(NodeId parent, size_t index) {
   edit([&](Txn& t) {
     Node& p = t.at(parent);
     check_index(p, parent, index);
-    if (p.edges.size() == 1)
+    if (p.children.size() == 1)
       fail(EditError::Kind::Conflict,
            "node " + id_text(parent) + " would have no edge left: delete the edge to it instead");
-    t.changed(parent).edges.erase(p.edges.begin() + static_cast<std::ptrdiff_t>(index));
+    t.changed(parent).children.erase(index);
     t.refit(parent);
     return 0;
   });
@@ -367,8 +373,10 @@ void StoreEditor::transform_node(NodeId id, const Affine& place) {
     t.at(id);
     if (t.root().child == id) t.root().to_child = compose(undo, t.root().to_child);
     for (auto [parent, i] : t.parents(id)) {
-      Edge& e = t.changed(parent).edges[i];
+      ChildBlocks& children = t.changed(parent).children;
+      Edge e = children[i];
       e.to_child = compose(undo, e.to_child);
+      children.set(i, e);
       t.refit(parent);
     }
     return 0;

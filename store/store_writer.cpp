@@ -1,5 +1,6 @@
 #include "store/store_writer.h"
 
+#include "core/terminal.h"
 #include "store/cluster_plan.h"
 #include "store/format.h"
 #include "store/record.h"
@@ -31,21 +32,22 @@ StoreWriter::~StoreWriter() = default;
 void StoreWriter::tally(const Node& n, NodeId id) {
   Tally t;
   if (n.kind == NodeKind::Terminal) {
-    t.terminals = 1;
-    totals_.terminal_stored++;
+    t.terminals = terminal_surface_count(n);
+    totals_.terminal_stored += t.terminals;
   }
-  for (const Edge& e : n.edges) {
-    if (e.child >= id)
+  for (size_t i = 0; i < n.children.size(); ++i) {
+    NodeId child = n.children.id(i);
+    if (child >= id)
       throw StoreError(path_ + ": node " + std::to_string(id) + " refers to node " +
-                       std::to_string(e.child) + ", which was not built before it");
-    const Tally& c = tallies_[e.child];
+                       std::to_string(child) + ", which was not built before it");
+    const Tally& c = tallies_[child];
     t.terminals =
         t.terminals + c.terminals < t.terminals ? ~uint64_t{0} : t.terminals + c.terminals;
     t.depth = std::max(t.depth, c.depth + 1);
   }
   tallies_[id] = t;
   totals_.stored++;
-  totals_.edges += n.edges.size();
+  totals_.edges += n.children.size();
   totals_.bytes += node_bytes(n);
 }
 

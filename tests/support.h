@@ -2,6 +2,7 @@
 // camera rays and relative comparisons.
 #pragma once
 #include <cmath>
+#include <cstring>
 #include <memory>
 #include <numbers>
 #include <random>
@@ -69,6 +70,14 @@ class Rng {
  private:
   std::mt19937_64 gen_;
 };
+
+// The same bits, not merely equal as numbers (-0 is not 0).
+inline bool same_bits(double a, double b) {
+  return std::memcmp(&a, &b, sizeof a) == 0;
+}
+inline bool same_bits(Vec3 a, Vec3 b) {
+  return same_bits(a.x, b.x) && same_bits(a.y, b.y) && same_bits(a.z, b.z);
+}
 
 inline bool close_rel(double a, double b, double rel) {
   return std::fabs(a - b) <= rel * std::max(std::fabs(a), std::fabs(b));

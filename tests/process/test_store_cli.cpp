@@ -140,6 +140,9 @@ TEST_F(BrokenStore, AnotherFormatVersion) {
   sql(v1, "UPDATE meta SET value = '1' WHERE key = 'format_version'");
   expect_one_line_error(render(v1), "format version 1");
   expect_one_line_error(test::run_boxwood({"info", v1}, d_), "format version 1");
+  std::string v3 = copy("v3.db");  // before face arrays
+  sql(v3, "UPDATE meta SET value = '3' WHERE key = 'format_version'");
+  expect_one_line_error(render(v3), "format version 3, but this build reads version 4");
 }
 
 TEST_F(BrokenStore, NotSqliteAtAll) {

@@ -1,7 +1,8 @@
 // The AVX2 child test gives the scalar reference's bits exactly: the same
 // children, entry distances and rays in the child frames, on random nodes with
 // the hard cases mixed in (flat and zero boxes, axis-parallel rays, rays that
-// start inside, touching and NaN-free grazing ones).
+// start inside, touching and NaN-free grazing ones). Both give what each
+// child's own map and slab test give (blocks of translations included).
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -12,24 +13,25 @@
 namespace boxwood {
 namespace {
 
-bool same_bits(double a, double b) {
-  return std::memcmp(&a, &b, sizeof a) == 0;
-}
+using test::same_bits;
 
-bool same_bits(Vec3 a, Vec3 b) {
-  return same_bits(a.x, b.x) && same_bits(a.y, b.y) && same_bits(a.z, b.z);
-}
-
-std::vector<Edge> random_edges(test::Rng& r, int n) {
-  std::vector<Edge> edges(static_cast<size_t>(n));
-  for (Edge& e : edges) {
-    e.to_child = r.chance(0.3) ? Affine::translate(r.in_box({-3, -3, -3}, {3, 3, 3}))
-                               : r.placement(0.2, 5, 3);
+// Children with random maps: all translations for a third of the nodes (so
+// whole blocks of translations occur), a mix otherwise.
+ChildBlocks random_children(test::Rng& r, int n, std::vector<Edge>* edges = nullptr) {
+  ChildBlocks c;
+  bool shifts = r.chance(0.3);
+  for (int i = 0; i < n; ++i) {
+    Edge e;
+    e.to_child = shifts || r.chance(0.3) ? Affine::translate(r.in_box({-3, -3, -3}, {3, 3, 3}))
+                                         : r.placement(0.2, 5, 3);
     e.child_half = r.in_box({0, 0, 0}, {2, 2, 2});
     if (r.chance(0.3)) e.child_half[r.integer(0, 2)] = 0;  // flat
     if (r.chance(0.05)) e.child_half = {0, 0, 0};
+    e.child = static_cast<NodeId>(i);
+    c.push_back(e);
+    if (edges) edges->push_back(e);
   }
-  return edges;
+  return c;
 }
 
 Ray random_ray(test::Rng& r) {
@@ -44,7 +46,7 @@ TEST(Gather, Avx2GivesTheScalarBits) {
   test::Rng r(2026);
   size_t hits = 0;
   for (int trial = 0; trial < 20000; ++trial) {
-    std::vector<Edge> edges = random_edges(r, r.integer(1, 19));
+    ChildBlocks edges = random_children(r, r.integer(1, 19));
     Ray ray = random_ray(r);
     double tmin = r.chance(0.5) ? 0 : r.uniform(-2, 2), tmax = r.chance(0.5) ? kInfinity : 8;
     std::vector<ChildHit> a, b;
@@ -61,12 +63,57 @@ TEST(Gather, Avx2GivesTheScalarBits) {
   EXPECT_GT(hits, 1000u);  // the cases are not all misses (2035 hits)
 }
 
+// Each child as its own map and slab test would have it: the ray mapped by
+// the child's affine map, the box tested in its frame. A translation's
+// o + t differs from the full product 1·x + 0·y + 0·z + t only in the sign of
+// a zero, which no comparison sees.
+TEST(Gather, BlocksGiveWhatEachChildsOwnMapGives) {
+  test::Rng r(7);
+  size_t hits = 0;
+  for (int trial = 0; trial < 5000; ++trial) {
+    std::vector<Edge> edges;
+    ChildBlocks blocks = random_children(r, r.integer(1, 19), &edges);
+    ASSERT_EQ(blocks.size(), edges.size());
+    Ray ray = random_ray(r);
+    std::vector<ChildHit> got;
+    gather_children(blocks, ray, 0, kInfinity, got);
+    size_t k = 0;
+    for (uint32_t i = 0; i < edges.size(); ++i) {
+      Ray c = transform(edges[i].to_child, ray);
+      Interval iv;
+      if (!slab_test(edges[i].child_half, c, 0, kInfinity, &iv)) continue;
+      ASSERT_LT(k, got.size()) << "trial " << trial;
+      EXPECT_EQ(got[k].edge, i);
+      EXPECT_EQ(got[k].t0, iv.t0);
+      for (int a = 0; a < 3; ++a) {
+        EXPECT_EQ(got[k].ray.o[a], c.o[a]);
+        EXPECT_EQ(got[k].ray.d[a], c.d[a]);
+      }
+      ++k;
+    }
+    ASSERT_EQ(k, got.size()) << "trial " << trial;
+    hits += k;
+    // The blocks give the edges back.
+    for (size_t i = 0; i < edges.size(); ++i) {
+      Edge e = blocks[i];
+      EXPECT_EQ(e.child, edges[i].child);
+      EXPECT_EQ(std::memcmp(&e.to_child, &edges[i].to_child, sizeof(Affine)), 0);
+      EXPECT_TRUE(same_bits(e.child_half, edges[i].child_half));
+    }
+    if (HasFailure()) return;
+  }
+  EXPECT_GT(hits, 500u);
+}
+
 TEST(Gather, TouchingAndParallelRaysAreKept) {
   // A ray along a face of a box (parallel to that slab, inside it) and one
   // grazing an edge are hits in both paths; one just outside is not.
-  std::vector<Edge> edges(4);
-  for (Edge& e : edges) e.child_half = {1, 1, 1};
-  edges[1].child_half = {1, 0, 1};  // flat
+  ChildBlocks edges;
+  for (int i = 0; i < 4; ++i) {
+    Edge e;
+    e.child_half = i == 1 ? Vec3{1, 0, 1} : Vec3{1, 1, 1};  // child 1 is flat
+    edges.push_back(e);
+  }
   std::vector<Ray> rays = {
       {{-5, 1, 0}, {1, 0, 0}}, {{-5, 1, 1}, {1, 0, 0}}, {{-5, 1.0000001, 0}, {1, 0, 0}}};
   for (const Ray& ray : rays) {

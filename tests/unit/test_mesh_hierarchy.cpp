@@ -137,10 +137,16 @@ TEST(MeshHierarchy, OrientedBoxesNeedFewerTestsThanAxisAlignedOnesOnASkewMesh) {
   EXPECT_LT(oriented.all_hits, 0.6 * aligned.all_hits);
 }
 
+// The most children (a face array's faces counting as children) of any node,
+// and the depth in levels of boxes (faces being the last).
 int max_edges(NodeSource& nodes, NodeId id, int* depth) {
   NodePtr n = nodes.get(id);
-  int most = static_cast<int>(n->edges.size()), deepest = 0;
-  for (const Edge& e : n->edges) {
+  if (n->terminal == TerminalKind::FaceArray && n->kind == NodeKind::Terminal) {
+    *depth = 1;
+    return static_cast<int>(n->faces.size());
+  }
+  int most = static_cast<int>(n->children.size()), deepest = 0;
+  for (const Edge& e : n->children) {
     int d = 0;
     most = std::max(most, max_edges(nodes, e.child, &d));
     deepest = std::max(deepest, d + 1);

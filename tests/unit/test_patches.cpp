@@ -184,7 +184,7 @@ TEST(Patches, ExpandsOnlyPatchesTheRaysPierce) {
   auto rec = std::make_shared<RecordingSource>(s.nodes);
   s.nodes = rec;
   NodePtr root = s.nodes->get(s.root.child);
-  ASSERT_EQ(root->edges.size(), 32u);
+  ASSERT_EQ(root->children.size(), 32u);
   const View& v = view(s, "spout");
   const int w = 96, h = 96;
   Camera cam = Camera::from_view(v, w, h);
@@ -211,7 +211,7 @@ TEST(Patches, ExpandsOnlyPatchesTheRaysPierce) {
     return hi_x >= -1 && lo_x <= 1 && hi_y >= -1 && lo_y <= 1;
   };
   int visible = 0, expanded = 0;
-  for (const Edge& e : root->edges) {
+  for (const Edge& e : root->children) {
     bool vis = in_view(e), exp = rec->expanded.count(e.child) > 0;
     visible += vis;
     expanded += exp;
@@ -233,7 +233,8 @@ TEST(Patches, SameImageWhateverTheBudgetThreadsOrKeeping) {
   rs.height = 72;
   auto render_with = [&](uint64_t budget, int threads, bool keep, CacheCounters* cache) {
     Scene s = base;
-    s.nodes = std::make_shared<WorkingSet>(base.nodes, WorkingSetOptions{.budget_bytes = budget, .keep_expansions = keep});
+    s.nodes = std::make_shared<WorkingSet>(
+        base.nodes, WorkingSetOptions{.budget_bytes = budget, .keep_expansions = keep});
     rs.threads = threads;
     RenderResult r = render(s, view(s, "default"), rs);
     *cache = s.nodes->cache_counters();

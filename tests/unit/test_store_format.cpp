@@ -3,6 +3,7 @@
 // an error and never a crash, and the cluster plan places every node once.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 #include <set>
 
@@ -36,7 +37,27 @@ Node random_node(test::Rng& r, NodeKind kind, NodeId max_child) {
       e.child = static_cast<NodeId>(r.integer(0, static_cast<int>(max_child)));
       e.child_half = r.in_box({0, 0, 0}, {5, 5, 5});
       e.child_summary = random_summary(r);
-      n.edges.push_back(e);
+      if (r.chance(0.1)) e.to_child = Affine::identity();
+      n.children.push_back(e);
+    }
+  } else if (kind == NodeKind::Terminal && r.chance(0.3)) {  // a face array
+    n.terminal = TerminalKind::FaceArray;
+    int m = r.integer(1, 11);
+    for (int i = 0; i < m; ++i) {
+      Face f;
+      f.to_face = r.placement(0.1, 3, 10);
+      f.hu = r.uniform(0, 2);
+      f.hv = r.uniform(0, 2);
+      int b = r.integer(0, 5);
+      for (int j = 0; j < b; ++j)
+        f.bounds.push_back({r.uniform(0.1, 1), r.uniform(-1, 1), r.uniform(-1, 1)});
+      f.material = static_cast<uint32_t>(r.integer(0, 1000));
+      if (r.chance(0.3)) f.normal = r.unit_vector();
+      if (r.chance(0.3)) {
+        f.has_plane = true;
+        for (double& q : f.plane) q = r.uniform(-2, 2);
+      }
+      n.faces.push_back(f);
     }
   } else if (kind == NodeKind::Terminal) {
     n.normal = r.unit_vector();
@@ -58,12 +79,7 @@ Node random_node(test::Rng& r, NodeKind kind, NodeId max_child) {
   return n;
 }
 
-bool same_bits(double a, double b) {
-  return std::memcmp(&a, &b, sizeof a) == 0;
-}
-bool same_bits(Vec3 a, Vec3 b) {
-  return same_bits(a.x, b.x) && same_bits(a.y, b.y) && same_bits(a.z, b.z);
-}
+using test::same_bits;
 bool same_bits(const Summary& a, const Summary& b) {
   return same_bits(a.normal, b.normal) && same_bits(a.albedo, b.albedo) &&
          same_bits(a.coverage, b.coverage);
@@ -73,9 +89,9 @@ void expect_same(const Node& a, const Node& b) {
   ASSERT_EQ(a.kind, b.kind);
   EXPECT_TRUE(same_bits(a.half, b.half));
   EXPECT_TRUE(same_bits(a.summary, b.summary));
-  ASSERT_EQ(a.edges.size(), b.edges.size());
-  for (size_t i = 0; i < a.edges.size(); ++i) {
-    const Edge &x = a.edges[i], &y = b.edges[i];
+  ASSERT_EQ(a.children.size(), b.children.size());
+  for (size_t i = 0; i < a.children.size(); ++i) {
+    const Edge x = a.children[i], y = b.children[i];
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 4; ++c) EXPECT_TRUE(same_bits(x.to_child.m[r][c], y.to_child.m[r][c]));
     EXPECT_EQ(x.child, y.child);
@@ -88,6 +104,21 @@ void expect_same(const Node& a, const Node& b) {
   }
   if (a.kind != NodeKind::Interior) {
     EXPECT_EQ(a.material, b.material);
+  }
+  ASSERT_EQ(a.faces.size(), b.faces.size());
+  for (size_t i = 0; i < a.faces.size(); ++i) {
+    Face x = a.faces[i], y = b.faces[i];
+    EXPECT_EQ(std::memcmp(&x.to_face, &y.to_face, sizeof(Affine)), 0);
+    EXPECT_TRUE(same_bits(x.hu, y.hu) && same_bits(x.hv, y.hv));
+    ASSERT_EQ(x.bounds.size(), y.bounds.size());
+    for (size_t j = 0; j < x.bounds.size(); ++j)
+      EXPECT_TRUE(same_bits(x.bounds[j].a, y.bounds[j].a) &&
+                  same_bits(x.bounds[j].b, y.bounds[j].b) &&
+                  same_bits(x.bounds[j].c, y.bounds[j].c));
+    EXPECT_EQ(x.material, y.material);
+    EXPECT_TRUE(same_bits(x.normal, y.normal));
+    EXPECT_EQ(x.has_plane, y.has_plane);
+    EXPECT_EQ(std::memcmp(x.plane.data(), y.plane.data(), sizeof x.plane), 0);
   }
   ASSERT_EQ(a.bounds.size(), b.bounds.size());
   for (size_t i = 0; i < a.bounds.size(); ++i)
@@ -124,14 +155,23 @@ TEST(StoreFormat, RecordsRoundTripBitForBit) {
   }
 }
 
-TEST(StoreFormat, TranslationOnlyEdgesAreShorter) {
-  Edge t, g;
+TEST(StoreFormat, TranslationAndIdentityEdgesAreShorter) {
+  Edge t, g, i;
   t.to_child = Affine::translate({1, 2, 3});
   g.to_child = Affine::rotate({0, 0, 1}, 30);
-  ByteWriter a, b;
+  ByteWriter a, b, c;
   encode_edge(t, a);
   encode_edge(g, b);
+  encode_edge(i, c);
   EXPECT_EQ(b.str().size() - a.str().size(), 9u * 8u);
+  EXPECT_EQ(a.str().size() - c.str().size(), 3u * 8u);
+  // A translation by -0 is not the identity: its bits come back.
+  Edge z;
+  z.to_child = Affine::translate({-0.0, 0, 0});
+  ByteWriter w;
+  encode_edge(z, w);
+  ByteReader r(w.str(), "edge");
+  EXPECT_TRUE(std::signbit(decode_edge(r).to_child.m[0][3]));
 }
 
 TEST(StoreFormat, ClustersRoundTripAndRemapIds) {
@@ -145,13 +185,14 @@ TEST(StoreFormat, ClustersRoundTripAndRemapIds) {
   Node parent;
   Edge e;
   e.child = 2;
-  parent.edges = {e, e};
-  parent.edges[1].child = 0;
+  parent.children.push_back(e);
+  e.child = 0;
+  parent.children.push_back(e);
   std::vector<NodeId> table = {stored_id(9, 1), 0, stored_id(3, 7)};
   const Node* p = &parent;
   std::vector<Node> remapped = decode_cluster(1, encode_cluster(1, {&p, 1}, IdRemap{&table}), "c");
-  EXPECT_EQ(remapped[0].edges[0].child, stored_id(3, 7));
-  EXPECT_EQ(remapped[0].edges[1].child, stored_id(9, 1));
+  EXPECT_EQ(remapped[0].children.id(0), stored_id(3, 7));
+  EXPECT_EQ(remapped[0].children.id(1), stored_id(9, 1));
 }
 
 TEST(StoreFormat, EveryFlippedBitIsCaught) {
@@ -227,8 +268,8 @@ void make_dag(Dag& d, int groups, int leaves_per_group) {
   Node top;
   for (int k = 0; k < groups; ++k) {
     Node group;
-    for (NodeId l : leaves) group.edges.push_back(Edge{Affine{}, l, {}, {}});
-    top.edges.push_back(Edge{Affine{}, d.g.add(group), {}, {}});
+    for (NodeId l : leaves) group.children.push_back(Edge{Affine{}, l, {}, {}});
+    top.children.push_back(Edge{Affine{}, d.g.add(group), {}, {}});
   }
   d.root = d.g.add(top);
 }

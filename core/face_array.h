@@ -1,0 +1,114 @@
+// A face array: a mesh leaf's flat faces (triangles and convex polygons) in one
+// terminal record, the way a VDB leaf's cells are one cell array. Each face is
+// still the paper's flat box in its own frame, cut by its extra bounds (figure
+// 7); what goes is a Node and an Edge per face: the faces' maps, rectangles
+// and bounds sit in structure-of-arrays blocks of four.
+//
+// A ray in the array's frame meets face i where the face's map carries it into
+// the face's frame and the flat-box test (flat_box_hit, core/terminal.h) meets
+// the face there, exactly as a face node under an edge would be met. Face i is
+// surface extend_path(path, i), as the i-th child of the node was.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "core/box.h"
+
+namespace boxwood {
+
+// Interpolated vertex normals on a flat face: n(u, v) = n0 + u·gu + v·gv in
+// the face's coordinates, held as n0, gu, gv (core/terminal.h).
+constexpr size_t kNormalPlaneParams = 9;
+
+// One face as builders give it and readers get it back.
+struct Face {
+  Affine to_face;         // the array's frame → the face's frame
+  double hu = 0, hv = 0;  // its rectangle: |u| ≤ hu, |v| ≤ hv in the face's plane z = 0
+  std::vector<HalfPlane> bounds;
+  uint32_t material = 0;
+  Vec3 normal{0, 0, 1};  // the data's normal in the face's frame (a normal plane's mean)
+  bool has_plane = false;
+  std::array<double, kNormalPlaneParams> plane{};
+};
+
+constexpr int kFaceLanes = 4;
+constexpr int kInlineBounds = 2;  // a triangle's: more go to a side list
+
+// Four faces; lane k is face 4·b + k. A bound slot a face does not use holds
+// 0·u + 0·v ≤ 0, which every point meets.
+struct alignas(32) FaceBlock {
+  double m[3][4][kFaceLanes];  // the maps, row-major 3×4
+  double hu[kFaceLanes], hv[kFaceLanes];
+  double bound[kInlineBounds][3][kFaceLanes];  // a, b, c of the first two bounds
+  uint32_t material[kFaceLanes];
+  uint32_t lanes;  // faces in this block, 1..4
+};
+
+class FaceArray {
+ public:
+  FaceArray() = default;
+  FaceArray(const FaceArray& o);
+  FaceArray& operator=(const FaceArray& o);
+  FaceArray(FaceArray&&) noexcept = default;
+  FaceArray& operator=(FaceArray&&) noexcept = default;
+  ~FaceArray() = default;
+
+  size_t size() const { return s_ ? s_->size : 0; }
+  bool empty() const { return size() == 0; }
+  Face operator[](size_t i) const;
+  void push_back(const Face& f);
+  void reserve(size_t n);
+
+  // Face i's parts.
+  Affine to_face(size_t i) const;
+  uint32_t material(size_t i) const { return block(i).material[i % kFaceLanes]; }
+  Vec3 normal(size_t i) const;          // the data's normal, in the face's frame
+  const double* plane(size_t i) const;  // its normal plane, or null
+  // Every bound of face i (the inline ones first), into `out`; returns how many.
+  size_t bounds(size_t i, HalfPlane* out, size_t capacity) const;
+  size_t bound_count(size_t i) const;
+  double hu(size_t i) const { return block(i).hu[i % kFaceLanes]; }
+  double hv(size_t i) const { return block(i).hv[i % kFaceLanes]; }
+
+  size_t block_count() const { return s_ ? s_->blocks.size() : 0; }
+  const FaceBlock& block_at(size_t b) const { return s_->blocks[b]; }
+
+  // Heap bytes held (for a working set's budget).
+  size_t bytes() const;
+
+ private:
+  // What few faces have: bounds past the inline ones, a normal other than +z
+  // or a normal plane. Kept only once some face needs them.
+  struct Shading {
+    Vec3 normal{0, 0, 1};
+    bool has_plane = false;
+    std::array<double, kNormalPlaneParams> plane{};
+  };
+  struct Storage {
+    std::vector<FaceBlock> blocks;
+    std::vector<uint32_t> more_begin;  // face i's further bounds: [more_begin[i], more_begin[i+1])
+    std::vector<HalfPlane> more;
+    std::vector<Shading> shading;  // empty, or one per face
+    uint32_t size = 0;
+  };
+  const FaceBlock& block(size_t i) const { return s_->blocks[i / kFaceLanes]; }
+  std::unique_ptr<Storage> s_;
+};
+
+// Empty when every face is well formed (finite, non-singular map; finite
+// rectangle and bounds, each bound a line; finite normals), else why not.
+std::string check_faces(const FaceArray& fa);
+
+// The nearest face the ray (in the array's frame) meets within [tmin, tmax],
+// skipping the surface `exclude`: each face tried in turn against the best so
+// far, so of faces met at one t the first wins.
+bool nearest_face(const FaceArray& fa, const Ray& r, double tmin, double tmax, uint64_t path,
+                  uint64_t exclude, double* t, uint32_t* face);
+// Face i alone: where the ray meets it within [tmin, tmax], or kInfinity.
+double face_hit(const FaceArray& fa, size_t i, const Ray& r, double tmin, double tmax);
+
+}  // namespace boxwood

@@ -1,0 +1,210 @@
+// Face arrays: many flat boxes in one terminal are met as the same faces are
+// when each is a node under a group (same t, surface, normals and material,
+// bit for bit, and the same light through glass), their faces come back as
+// they went in, and a mesh of them renders from its store bit for bit.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <numbers>
+
+#include "core/reference.h"
+#include "core/render.h"
+#include "core/terminal.h"
+#include "core/trace.h"
+#include "scenes/scene_json.h"
+#include "store/build_store.h"
+#include "store/node_store.h"
+#include "tests/mesh_support.h"
+#include "tests/store_support.h"
+
+namespace boxwood {
+namespace {
+
+using test::same_bits;
+
+// Faces in a unit cube: triangles, and convex polygons of up to seven corners
+// (more bounds than a block holds inline), some with interpolated normals,
+// half of them glass.
+struct Faces {
+  test::SceneKit kit;
+  std::vector<FaceItem> items;
+  std::vector<std::vector<Vec3>> corners;
+  Vec3 lo{kInfinity, kInfinity, kInfinity}, hi = -lo;
+
+  explicit Faces(uint64_t seed, int n) {
+    Material glass;
+    glass.transmit = 0.6;
+    kit.add_material(glass);
+    test::Rng r(seed);
+    for (int i = 0; i < n; ++i) {
+      int k = r.chance(0.6) ? 3 : r.integer(4, 7);
+      Affine plane = r.placement(0.2, 1, 1);
+      std::vector<Vec3> pts;
+      double a = r.uniform(0.05, 0.3), b = r.uniform(0.05, 0.3);
+      for (int j = 0; j < k; ++j) {
+        double th = 2 * std::numbers::pi * (j + r.uniform(0.1, 0.9)) / k;
+        pts.push_back(plane.point({a * std::cos(th), b * std::sin(th), 0}));
+      }
+      FaceItem f = kit.builder.face(pts, static_cast<uint32_t>(r.integer(0, 1)));
+      if (r.chance(0.3)) {
+        std::vector<Vec3> local, normals;
+        for (Vec3 p : pts) {
+          local.push_back(f.def_to_node.point(p));
+          normals.push_back(normalize(Vec3{r.uniform(-0.3, 0.3), r.uniform(-0.3, 0.3), 1}));
+        }
+        set_normal_plane(f.node, local, normals);
+      }
+      for (Vec3 p : pts) lo = vmin(lo, p), hi = vmax(hi, p);
+      corners.push_back(pts);
+      items.push_back(std::move(f));
+    }
+  }
+
+  // The faces as polygon nodes under a group with the array's box, and as one
+  // face array: both at the root, so face i has the same path in each.
+  Scene as_group() {
+    std::vector<Placed> children;
+    for (const FaceItem& f : items) children.push_back({kit.builder.add_face(f), {}});
+    return kit.scene(kit.builder.group(children, lo, hi));
+  }
+  Scene as_array() {
+    std::vector<PlacedFace> placed;
+    for (const FaceItem& f : items) placed.push_back({&f, {}});
+    return kit.scene(kit.builder.face_array(placed, lo, hi));
+  }
+};
+
+TEST(FaceArray, MeetsRaysAsTheSameFacesUnderAGroupDo) {
+  Faces faces(3, 40);
+  Scene group = faces.as_group(), array = faces.as_array();
+  ASSERT_EQ(array.counts.terminal_stored, 40u);
+  ASSERT_EQ(array.counts.stored, 1u);
+  TraceCounters ca, cb;
+  Tracer a(group, ca), b(array, cb);
+  test::Rng r(5);
+  int hits = 0, rays = 4000;
+  for (int i = 0; i < rays; ++i) {
+    // Aimed at a random point inside a random face (not at its edges, where
+    // the group's per-face box test may cut a hit its tolerance admits).
+    const auto& pts = faces.corners[static_cast<size_t>(r.integer(0, 39))];
+    Vec3 target{0, 0, 0};
+    for (Vec3 p : pts) target += p * (1.0 / static_cast<double>(pts.size()));
+    target = target + (pts[0] - target) * r.uniform(0, 0.8);
+    Vec3 o = r.in_box({-2, -2, -2}, {3, 3, 3});
+    Ray ray{o, normalize(target - o)};
+    uint64_t exclude = i % 3 == 0 ? a.nearest(RayType::Primary, ray, 0, kInfinity, {}).surface : 0;
+    Hit x = a.nearest(RayType::Primary, ray, 0, kInfinity, {}, exclude);
+    Hit y = b.nearest(RayType::Primary, ray, 0, kInfinity, {}, exclude);
+    ASSERT_EQ(x.found(), y.found()) << "ray " << i;
+    if (!x.found()) continue;
+    ++hits;
+    ASSERT_TRUE(same_bits(x.t, y.t)) << "ray " << i << ": " << x.t << " vs " << y.t;
+    EXPECT_EQ(x.surface, y.surface) << "ray " << i;
+    EXPECT_TRUE(same_bits(x.normal, y.normal)) << "ray " << i;
+    EXPECT_TRUE(same_bits(x.geom_normal, y.geom_normal)) << "ray " << i;
+    EXPECT_EQ(x.material, y.material) << "ray " << i;
+    double tx = a.transmittance(RayType::Shadow, ray, 0, 10, {}, exclude);
+    double ty = b.transmittance(RayType::Shadow, ray, 0, 10, {}, exclude);
+    EXPECT_TRUE(same_bits(tx, ty)) << "ray " << i << ": " << tx << " vs " << ty;
+    if (HasFailure()) return;
+  }
+  EXPECT_GT(hits, rays / 2);
+}
+
+TEST(FaceArray, TheReferenceNamesAndFindsEachFace) {
+  Faces faces(4, 25);
+  Scene array = faces.as_array();
+  ReferenceTracer ref(array);
+  ASSERT_EQ(ref.instances().size(), 1u);  // one terminal instance, 25 surfaces
+  TraceCounters c;
+  Tracer fast(array, c);
+  test::Rng r(8);
+  int hits = 0;
+  for (int i = 0; i < 2000; ++i) {
+    Vec3 o = r.in_box({-2, -2, -2}, {3, 3, 3});
+    Vec3 target = faces.corners[static_cast<size_t>(r.integer(0, 24))][0];
+    Ray ray{o, normalize(target + r.in_box({-0.1, -0.1, -0.1}, {0.1, 0.1, 0.1}) - o)};
+    Hit h = fast.nearest(RayType::Primary, ray, 0, kInfinity, {});
+    Hit g = ref.nearest(ray, 0, kInfinity);
+    ASSERT_EQ(h.found(), g.found());
+    if (!h.found()) continue;
+    ++hits;
+    EXPECT_TRUE(same_bits(h.t, g.t));
+    EXPECT_EQ(h.surface, g.surface);
+    EXPECT_TRUE(same_bits(ref.hit_t(h.surface, ray, 0, kInfinity), h.t));
+  }
+  EXPECT_GT(hits, 200);
+}
+
+TEST(FaceArray, FacesComeBackAsTheyWentIn) {
+  Faces faces(5, 9);
+  Scene array = faces.as_array();
+  NodePtr n = array.nodes->get(array.root.child);
+  ASSERT_EQ(n->terminal, TerminalKind::FaceArray);
+  ASSERT_EQ(n->faces.size(), 9u);
+  EXPECT_EQ(check_terminal(*n), "");
+  for (size_t i = 0; i < 9; ++i) {
+    Face f = n->faces[i];
+    const Node& src = faces.items[i].node;
+    EXPECT_TRUE(same_bits(f.hu, src.half.x) && same_bits(f.hv, src.half.y));
+    ASSERT_EQ(f.bounds.size(), src.bounds.size());
+    for (size_t j = 0; j < f.bounds.size(); ++j)
+      EXPECT_TRUE(same_bits(f.bounds[j].c, src.bounds[j].c));
+    EXPECT_EQ(f.has_plane, src.terminal == TerminalKind::NormalPlane);
+    EXPECT_TRUE(same_bits(f.normal, src.normal));
+  }
+  Node bad = *n;
+  Face f = bad.faces[0];
+  f.to_face.m[0][0] = std::nan("");
+  bad.faces.push_back(f);
+  EXPECT_NE(check_terminal(bad), "");
+}
+
+// A mesh with interpolated normals renders from its store bit for bit.
+TEST(FaceArray, AMeshRendersFromItsStoreBitForBit) {
+  test::TriMesh m = test::icosphere(3, 0.1, 6);
+  std::string obj = test::obj_text(m);
+  // Vertex normals: the radial direction, so faces get normal planes.
+  std::string with_normals;
+  for (Vec3 p : m.v) {
+    Vec3 n = normalize(p);
+    with_normals +=
+        "vn " + std::to_string(n.x) + " " + std::to_string(n.y) + " " + std::to_string(n.z) + "\n";
+  }
+  for (size_t i = 0, start = 0; i < obj.size(); ++i) {
+    if (obj[i] != '\n') continue;
+    std::string line = obj.substr(start, i - start);
+    start = i + 1;
+    if (line.rfind("f ", 0) == 0) {
+      int a, b, c;
+      std::sscanf(line.c_str(), "f %d %d %d", &a, &b, &c);
+      line = "f " + std::to_string(a) + "//" + std::to_string(a) + " " + std::to_string(b) + "//" +
+             std::to_string(b) + " " + std::to_string(c) + "//" + std::to_string(c);
+    }
+    with_normals += line + "\n";
+  }
+  test::write_file("sphere_n.obj", with_normals);
+  std::string text = R"({"definitions": {"m": {"type": "mesh", "file": "sphere_n.obj"}},
+    "root": [{"ref": "m"}], "lights": [{"type": "point", "position": [3, -4, 5]}],
+    "effects": {"shadows": true},
+    "views": {"v": {"eye": [0.5, -3, 1], "look": [0, 0, 0], "fov": 40}}})";
+  std::string dir = test::temp_dir().string();
+  Scene mem = load_scene_text(text, "mesh.json", dir);
+  std::string db = (test::temp_dir() / "mesh.db").string();
+  build_store(db, [&](GraphSink& sink) { return load_scene_text(text, "mesh.json", dir, &sink); },
+              {});
+  RenderSettings rs;
+  rs.width = 64;
+  rs.height = 48;
+  rs.threads = 2;
+  Image want = render(mem, mem.views[0], rs).image;
+  for (uint64_t budget : {uint64_t{1} << 16, uint64_t{0}}) {
+    Scene st = open_store(db, {.budget_bytes = budget});
+    EXPECT_EQ(st.counts.terminal_stored, mem.counts.terminal_stored);
+    EXPECT_EQ(st.counts.bytes, mem.counts.bytes);
+    EXPECT_TRUE(test::same_pixels(render(st, st.views[0], rs).image, want)) << budget;
+  }
+}
+
+}  // namespace
+}  // namespace boxwood
