@@ -18,6 +18,7 @@
 #include "scenes/auto_hierarchy.h"
 #include "scenes/builtin.h"
 #include "scenes/mesh_build.h"
+#include "scenes/mesh_obj.h"
 
 namespace boxwood::race {
 namespace {
@@ -215,6 +216,72 @@ void sweep(int levels, int w, int h, int repeats) {
   }
 }
 
+// An OBJ file's faces as world triangles (polygons fanned), as Embree gets them.
+Triangles obj_triangles(const std::string& path) {
+  MeshFile file = read_obj(path);
+  Triangles t;
+  for (const Mesh& m : file.meshes) {
+    uint32_t base = static_cast<uint32_t>(t.v.size());
+    t.v.insert(t.v.end(), m.positions.begin(), m.positions.end());
+    size_t c = 0;
+    for (uint32_t n : m.face_sizes) {
+      for (uint32_t k = 1; k + 1 < n; ++k)
+        t.f.push_back({base + m.corners[c], base + m.corners[c + k], base + m.corners[c + k + 1]});
+      c += n;
+    }
+  }
+  return t;
+}
+
+Vec3 parse_vec3(const std::string& s, const char* what) {
+  Vec3 v;
+  if (std::sscanf(s.c_str(), "%lf,%lf,%lf", &v.x, &v.y, &v.z) != 3)
+    throw std::invalid_argument(std::string(what) + " must be X,Y,Z, got '" + s + "'");
+  return v;
+}
+
+// One mesh file against Embree flat: the read (shared), each engine's build,
+// the race, and the whole process as read + build + one render on 1 thread.
+void race_obj(const std::string& path, const View& view, int w, int h,
+              const std::vector<int>& threads, int repeats) {
+  auto t0 = std::chrono::steady_clock::now();
+  Triangles tri = obj_triangles(path);
+  double read_s = since(t0);
+  double bw_build = 0;
+  MeshStats st;
+  Scene bw = import(tri, {}, &bw_build, &st);
+  auto em = EmbreeScene::flat(tri);
+  uint64_t n = tri.f.size();
+  std::vector<Contender> cs{
+      {"Embree flat", em->build_s(), static_cast<double>(em->bytes()), n, nullptr, em.get()},
+      {"Boxwood", bw_build, static_cast<double>(bw.counts.bytes), n, &bw, nullptr}};
+  std::string name = path.substr(path.find_last_of('/') + 1);
+  race(name + ", " + std::to_string(n) + " triangles", view, cs, w, h, threads, repeats);
+  Camera cam = Camera::from_view(view, w, h);
+  std::vector<float> t;
+  TraceCounters c;
+  // Processor seconds of one-thread renders: on a shared machine they count
+  // the work, where wall time counts the neighbours too.
+  double em_render = kInfinity, bw_render = kInfinity;
+  for (int r = 0; r < repeats; ++r) {
+    double c0 = cpu_seconds();
+    em->render(cam, w, h, 1, &t);
+    em_render = std::min(em_render, cpu_seconds() - c0);
+    c0 = cpu_seconds();
+    render_boxwood(bw, cam, w, h, 1, &t, &c);
+    bw_render = std::min(bw_render, cpu_seconds() - c0);
+  }
+  double em_whole = read_s + em->build_s() + em_render, bw_whole = read_s + bw_build + bw_render;
+  std::printf(
+      "\n- %s: read %.3f s; build Embree %.3f s, Boxwood %.3f s (%.2fx); render (1 thread, "
+      "alternating, best of %d, CPU s) Embree %.3f s, Boxwood %.3f s (%.2fx); whole process Embree "
+      "%.3f s, Boxwood %.3f s (%.2fx); bytes per triangle Embree %.1f, Boxwood %.1f\n",
+      name.c_str(), read_s, em->build_s(), bw_build, bw_build / em->build_s(), repeats, em_render,
+      bw_render, bw_render / em_render, em_whole, bw_whole, bw_whole / em_whole,
+      static_cast<double>(em->bytes()) / static_cast<double>(n),
+      static_cast<double>(bw.counts.bytes) / static_cast<double>(n));
+}
+
 int run(int argc, char** argv) {
   CLI::App app{"Boxwood against Embree: primary rays on the same triangles"};
   int levels = 8, city = 2, repeats = 3;
@@ -229,12 +296,25 @@ int run(int argc, char** argv) {
       ->check(CLI::Range(1, 20));
   bool only_sweep = false;
   app.add_flag("--sweep", only_sweep, "Only Boxwood's hierarchy options on the asteroid");
+  std::string obj, eye, look, up = "0,1,0";
+  double fov = 40;
+  app.add_option("--obj", obj, "Only this OBJ file against Embree (with --eye, --look)");
+  app.add_option("--eye", eye, "The OBJ's camera position X,Y,Z");
+  app.add_option("--look", look, "The OBJ's camera target X,Y,Z");
+  app.add_option("--up", up, "The OBJ's camera up X,Y,Z");
+  app.add_option("--fov", fov, "The OBJ's camera horizontal field of view, degrees");
   CLI11_PARSE(app, argc, argv);
   int w = 0, h = 0;
   if (std::sscanf(size.c_str(), "%dx%d", &w, &h) != 2 || w < 1 || h < 1 || w > 8192 || h > 8192)
     throw std::invalid_argument("--size must be WxH");
   if (only_sweep) {
     sweep(levels, w, h, repeats);
+    return 0;
+  }
+  if (!obj.empty()) {
+    View v{"obj", parse_vec3(eye, "--eye"), parse_vec3(look, "--look"), parse_vec3(up, "--up"),
+           fov};
+    race_obj(obj, v, w, h, threads, repeats);
     return 0;
   }
 

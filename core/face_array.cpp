@@ -1,9 +1,12 @@
 #include "core/face_array.h"
 
+#include <immintrin.h>
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
+#include "core/gather.h"
 #include "core/terminal.h"
 #include "core/trace.h"
 
@@ -168,17 +171,120 @@ bool lane_hit(const FaceArray& fa, size_t i, const Ray& r, double tmin, double t
 
 }  // namespace
 
+int face_block_hits_scalar(const FaceArray& fa, size_t b, const Ray& r, double tmin, double tmax,
+                           double t[kFaceLanes]) {
+  int mask = 0;
+  const FaceBlock& fb = fa.block_at(b);
+  for (uint32_t k = 0; k < fb.lanes; ++k)
+    if (lane_hit(fa, b * kFaceLanes + k, r, tmin, tmax, &t[k])) mask |= 1 << k;
+  return mask;
+}
+
+namespace {
+
+__attribute__((target("avx2"))) inline __m256d abs4(__m256d x) {
+  return _mm256_andnot_pd(_mm256_set1_pd(-0.0), x);
+}
+
+}  // namespace
+
+// transform() and flat_box_hit (flat axis z, as every face's is), four faces
+// per step, operation for operation: separate multiplies and adds in the
+// scalar order, no fused multiply-add, comparisons that reject NaN where the
+// scalar ones do, so both paths give the same bits. The inline bounds are
+// tested in the vectors (an unused slot, 0·u + 0·v ≤ 0, never rejects);
+// further bounds, face by face afterwards.
+__attribute__((target("avx2"))) int face_block_hits_avx2(const FaceArray& fa, size_t b,
+                                                         const Ray& r, double tmin, double tmax,
+                                                         double t[kFaceLanes]) {
+  const FaceBlock& fb = fa.block_at(b);
+  const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
+  const __m256d g4 = _mm256_set1_pd(gamma(4)), g64 = _mm256_set1_pd(gamma(64));
+  const double ro[3] = {r.o.x, r.o.y, r.o.z}, rd[3] = {r.d.x, r.d.y, r.d.z};
+  __m256d o[3], d[3];
+  for (int row = 0; row < 3; ++row) {
+    __m256d m0 = _mm256_load_pd(fb.m[row][0]), m1 = _mm256_load_pd(fb.m[row][1]),
+            m2 = _mm256_load_pd(fb.m[row][2]), m3 = _mm256_load_pd(fb.m[row][3]);
+    o[row] = _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(m0, _mm256_set1_pd(ro[0])),
+                                                       _mm256_mul_pd(m1, _mm256_set1_pd(ro[1]))),
+                                         _mm256_mul_pd(m2, _mm256_set1_pd(ro[2]))),
+                           m3);
+    d[row] = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(m0, _mm256_set1_pd(rd[0])),
+                                         _mm256_mul_pd(m1, _mm256_set1_pd(rd[1]))),
+                           _mm256_mul_pd(m2, _mm256_set1_pd(rd[2])));
+  }
+  // A face the ray runs parallel to is missed; else the plane's t.
+  __m256d keep = _mm256_cmp_pd(d[2], zero, _CMP_NEQ_UQ);
+  __m256d th = _mm256_div_pd(_mm256_xor_pd(o[2], _mm256_set1_pd(-0.0)), d[2]);
+  keep = _mm256_and_pd(keep, _mm256_and_pd(_mm256_cmp_pd(th, _mm256_set1_pd(tmin), _CMP_GE_OQ),
+                                           _mm256_cmp_pd(th, _mm256_set1_pd(tmax), _CMP_LE_OQ)));
+  if (_mm256_movemask_pd(keep) == 0) return 0;
+  __m256d tdu = _mm256_mul_pd(th, d[0]), tdv = _mm256_mul_pd(th, d[1]);
+  __m256d u = _mm256_add_pd(o[0], tdu), v = _mm256_add_pd(o[1], tdv);
+  // max_component: the first, replaced by a larger one in order.
+  __m256d big = abs4(o[0]);
+  big = _mm256_blendv_pd(big, abs4(o[1]), _mm256_cmp_pd(big, abs4(o[1]), _CMP_LT_OQ));
+  big = _mm256_blendv_pd(big, abs4(o[2]), _mm256_cmp_pd(big, abs4(o[2]), _CMP_LT_OQ));
+  __m256d carried = _mm256_mul_pd(big, g64);
+  __m256d inv = _mm256_div_pd(one, abs4(d[2]));
+  __m256d slope_u = _mm256_mul_pd(abs4(d[0]), inv), slope_v = _mm256_mul_pd(abs4(d[1]), inv);
+  __m256d eu = _mm256_add_pd(_mm256_mul_pd(_mm256_add_pd(abs4(o[0]), abs4(tdu)), g4),
+                             _mm256_mul_pd(carried, _mm256_add_pd(one, slope_u)));
+  __m256d ev = _mm256_add_pd(_mm256_mul_pd(_mm256_add_pd(abs4(o[1]), abs4(tdv)), g4),
+                             _mm256_mul_pd(carried, _mm256_add_pd(one, slope_v)));
+  __m256d out =
+      _mm256_or_pd(_mm256_cmp_pd(abs4(u), _mm256_add_pd(_mm256_load_pd(fb.hu), eu), _CMP_GT_OQ),
+                   _mm256_cmp_pd(abs4(v), _mm256_add_pd(_mm256_load_pd(fb.hv), ev), _CMP_GT_OQ));
+  for (int j = 0; j < kInlineBounds; ++j) {
+    __m256d a = _mm256_load_pd(fb.bound[j][0]), bb = _mm256_load_pd(fb.bound[j][1]),
+            c = _mm256_load_pd(fb.bound[j][2]);
+    __m256d au = _mm256_mul_pd(a, u), bv = _mm256_mul_pd(bb, v);
+    __m256d slack = _mm256_add_pd(
+        _mm256_add_pd(_mm256_mul_pd(_mm256_add_pd(_mm256_add_pd(abs4(au), abs4(bv)), abs4(c)), g4),
+                      _mm256_mul_pd(abs4(a), eu)),
+        _mm256_mul_pd(abs4(bb), ev));
+    out = _mm256_or_pd(out,
+                       _mm256_cmp_pd(_mm256_add_pd(au, bv), _mm256_add_pd(c, slack), _CMP_GT_OQ));
+  }
+  int mask = _mm256_movemask_pd(_mm256_andnot_pd(out, keep)) & ((1 << fb.lanes) - 1);
+  if (mask == 0) return 0;
+  _mm256_storeu_pd(t, th);
+  if (fa.has_more_bounds()) {
+    alignas(32) double lu[4], lv[4], leu[4], lev[4];
+    _mm256_store_pd(lu, u);
+    _mm256_store_pd(lv, v);
+    _mm256_store_pd(leu, eu);
+    _mm256_store_pd(lev, ev);
+    for (int k = 0; k < kFaceLanes; ++k)
+      if ((mask & (1 << k)) &&
+          !inside_bounds(fa.more_bounds(b * kFaceLanes + static_cast<size_t>(k)), lu[k], lv[k],
+                         leu[k], lev[k]))
+        mask &= ~(1 << k);
+  }
+  return mask;
+}
+
+int face_block_hits(const FaceArray& fa, size_t b, const Ray& r, double tmin, double tmax,
+                    double t[kFaceLanes]) {
+  return simd_enabled() ? face_block_hits_avx2(fa, b, r, tmin, tmax, t)
+                        : face_block_hits_scalar(fa, b, r, tmin, tmax, t);
+}
+
+// The first face at the least t: each block tested against the best so far
+// (a face at the best t is no better), its hits taken in face order.
 bool nearest_face(const FaceArray& fa, const Ray& r, double tmin, double tmax, uint64_t path,
                   uint64_t exclude, double* t, uint32_t* face) {
-  bool found = false;
   double best = kInfinity;
-  for (size_t i = 0; i < fa.size(); ++i) {
-    if (exclude != 0 && extend_path(path, i) == exclude) continue;
-    double th;
-    // Each face against the best so far, as children searched in turn are.
-    if (lane_hit(fa, i, r, tmin, found ? best : tmax, &th) && th < best) {
-      best = th;
-      *face = static_cast<uint32_t>(i);
+  bool found = false;
+  for (size_t b = 0; b < fa.block_count(); ++b) {
+    double th[kFaceLanes];
+    int mask = face_block_hits(fa, b, r, tmin, found ? best : tmax, th);
+    for (int k = 0; mask != 0; ++k, mask >>= 1) {
+      if (!(mask & 1) || !(th[k] < best)) continue;
+      uint32_t i = static_cast<uint32_t>(b * kFaceLanes + static_cast<size_t>(k));
+      if (exclude != 0 && extend_path(path, i) == exclude) continue;
+      best = th[k];
+      *face = i;
       found = true;
     }
   }

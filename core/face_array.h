@@ -74,6 +74,13 @@ class FaceArray {
   double hu(size_t i) const { return block(i).hu[i % kFaceLanes]; }
   double hv(size_t i) const { return block(i).hv[i % kFaceLanes]; }
 
+  // Whether some face has bounds past the inline ones, and face i's.
+  bool has_more_bounds() const { return s_ && !s_->more_begin.empty(); }
+  std::span<const HalfPlane> more_bounds(size_t i) const {
+    if (s_->more_begin.empty()) return {};
+    return {s_->more.data() + s_->more_begin[i], s_->more_begin[i + 1] - s_->more_begin[i]};
+  }
+
   size_t block_count() const { return s_ ? s_->blocks.size() : 0; }
   const FaceBlock& block_at(size_t b) const { return s_->blocks[b]; }
 
@@ -108,6 +115,18 @@ std::string check_faces(const FaceArray& fa);
 // far, so of faces met at one t the first wins.
 bool nearest_face(const FaceArray& fa, const Ray& r, double tmin, double tmax, uint64_t path,
                   uint64_t exclude, double* t, uint32_t* face);
+// Which faces of block b the ray meets within [tmin, tmax]: bit k for face
+// 4·b + k, its t in t[k]. Two paths give the same bits: the scalar one (the
+// flat-box test face by face) and an AVX2 one testing the block's four faces
+// at once (only when simd_available()); face_block_hits picks as
+// gather_children does.
+int face_block_hits(const FaceArray& fa, size_t b, const Ray& r, double tmin, double tmax,
+                    double t[kFaceLanes]);
+int face_block_hits_scalar(const FaceArray& fa, size_t b, const Ray& r, double tmin, double tmax,
+                           double t[kFaceLanes]);
+int face_block_hits_avx2(const FaceArray& fa, size_t b, const Ray& r, double tmin, double tmax,
+                         double t[kFaceLanes]);
+
 // Face i alone: where the ray meets it within [tmin, tmax], or kInfinity.
 double face_hit(const FaceArray& fa, size_t i, const Ray& r, double tmin, double tmax);
 

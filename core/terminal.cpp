@@ -112,10 +112,17 @@ void attenuate_through(const Node& n, const Ray& r, double tmin, double tmax, ui
     case TerminalKind::FogBrick:
       return;
     case TerminalKind::FaceArray:
-      for (size_t i = 0; i < n.faces.size() && *transmit != 0.0; ++i) {
-        if (exclude != 0 && extend_path(path, i) == exclude) continue;
-        if (face_hit(n.faces, i, r, tmin, tmax) < kInfinity)
+      // Face by face in order, so the product is the same on every path.
+      for (size_t b = 0; b < n.faces.block_count() && *transmit != 0.0; ++b) {
+        double t[kFaceLanes];
+        int mask = face_block_hits(n.faces, b, r, tmin, tmax, t);
+        for (size_t k = 0; mask != 0 && *transmit != 0.0; ++k, mask >>= 1) {
+          size_t i = b * kFaceLanes + k;
+          if (!(mask & 1) || !(t[k] < kInfinity) ||
+              (exclude != 0 && extend_path(path, i) == exclude))
+            continue;
           *transmit *= transmit_of(materials, n.faces.material(i));
+        }
       }
       return;
   }

@@ -4,9 +4,11 @@
 // they went in, and a mesh of them renders from its store bit for bit.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 #include <numbers>
 
+#include "core/gather.h"
 #include "core/reference.h"
 #include "core/render.h"
 #include "core/terminal.h"
@@ -109,6 +111,45 @@ TEST(FaceArray, MeetsRaysAsTheSameFacesUnderAGroupDo) {
     if (HasFailure()) return;
   }
   EXPECT_GT(hits, rays / 2);
+}
+
+// The AVX2 block test gives the scalar flat-box test's bits: the same faces
+// met at the same t, on rays aimed inside faces, at their corners (where the
+// tolerances decide) and just outside them, in their planes and along their axes, within varied
+// [tmin, tmax], polygons with bounds past the inline ones included.
+TEST(FaceArray, Avx2BlockTestGivesTheScalarBits) {
+  if (!simd_available()) GTEST_SKIP() << "this CPU has no AVX2: only the scalar path runs here";
+  Faces faces(6, 41);  // a last block of one face
+  Scene array = faces.as_array();
+  NodePtr n = array.nodes->get(array.root.child);
+  const FaceArray& fa = n->faces;
+  ASSERT_TRUE(fa.has_more_bounds());
+  test::Rng r(11);
+  size_t hits = 0;
+  for (int trial = 0; trial < 20000; ++trial) {
+    const auto& pts = faces.corners[static_cast<size_t>(r.integer(0, 40))];
+    Vec3 target = pts[static_cast<size_t>(r.integer(0, static_cast<int>(pts.size()) - 1))];
+    if (r.chance(0.5)) target = (target + pts[0]) * 0.5;
+    // Just outside, where only the tolerances decide.
+    if (r.chance(0.5)) target = target + (target - pts[0]) * std::pow(10.0, r.uniform(-15, -13));
+    Vec3 o = r.in_box({-2, -2, -2}, {3, 3, 3});
+    Ray ray{o, normalize(target - o)};
+    if (r.chance(0.1)) ray.d[r.integer(0, 2)] = 0;
+    if (r.chance(0.05)) ray = {target, normalize(pts[1] - pts[0])};  // in a face's plane
+    double tmin = r.chance(0.5) ? 0 : r.uniform(-1, 2), tmax = r.chance(0.5) ? kInfinity : 3;
+    for (size_t b = 0; b < fa.block_count(); ++b) {
+      double ta[kFaceLanes], tb[kFaceLanes];
+      int ma = face_block_hits_scalar(fa, b, ray, tmin, tmax, ta);
+      int mb = face_block_hits_avx2(fa, b, ray, tmin, tmax, tb);
+      ASSERT_EQ(ma, mb) << "trial " << trial << " block " << b;
+      for (int k = 0; k < kFaceLanes; ++k)
+        if (ma & (1 << k)) {
+          ASSERT_TRUE(same_bits(ta[k], tb[k])) << "trial " << trial;
+          ++hits;
+        }
+    }
+  }
+  EXPECT_GT(hits, 1500u);  // not all misses (2177 hits)
 }
 
 TEST(FaceArray, TheReferenceNamesAndFindsEachFace) {
