@@ -243,13 +243,13 @@ Vec3 parse_vec3(const std::string& s, const char* what) {
 // One mesh file against Embree flat: the read (shared), each engine's build,
 // the race, and the whole process as read + build + one render on 1 thread.
 void race_obj(const std::string& path, const View& view, int w, int h,
-              const std::vector<int>& threads, int repeats) {
+              const std::vector<int>& threads, int repeats, const HierarchyOptions& ho) {
   auto t0 = std::chrono::steady_clock::now();
   Triangles tri = obj_triangles(path);
   double read_s = since(t0);
   double bw_build = 0;
   MeshStats st;
-  Scene bw = import(tri, {}, &bw_build, &st);
+  Scene bw = import(tri, ho, &bw_build, &st);
   auto em = EmbreeScene::flat(tri);
   uint64_t n = tri.f.size();
   std::vector<Contender> cs{
@@ -298,12 +298,21 @@ int run(int argc, char** argv) {
   app.add_flag("--sweep", only_sweep, "Only Boxwood's hierarchy options on the asteroid");
   std::string obj, eye, look, up = "0,1,0";
   double fov = 40;
+  HierarchyOptions ho;
+  app.add_option("--leaf", ho.leaf, "The OBJ's hierarchy: faces per leaf")
+      ->check(CLI::Range(1, 64));
+  bool obj_aligned = false;
+  app.add_flag("--axis-aligned", obj_aligned,
+               "The OBJ's hierarchy: boxes aligned with the mesh's axes");
+  app.add_option("--branching", ho.branching, "The OBJ's hierarchy: children per node")
+      ->check(CLI::Range(2, 64));
   app.add_option("--obj", obj, "Only this OBJ file against Embree (with --eye, --look)");
   app.add_option("--eye", eye, "The OBJ's camera position X,Y,Z");
   app.add_option("--look", look, "The OBJ's camera target X,Y,Z");
   app.add_option("--up", up, "The OBJ's camera up X,Y,Z");
   app.add_option("--fov", fov, "The OBJ's camera horizontal field of view, degrees");
   CLI11_PARSE(app, argc, argv);
+  ho.oriented = !obj_aligned;
   int w = 0, h = 0;
   if (std::sscanf(size.c_str(), "%dx%d", &w, &h) != 2 || w < 1 || h < 1 || w > 8192 || h > 8192)
     throw std::invalid_argument("--size must be WxH");
@@ -314,7 +323,7 @@ int run(int argc, char** argv) {
   if (!obj.empty()) {
     View v{"obj", parse_vec3(eye, "--eye"), parse_vec3(look, "--look"), parse_vec3(up, "--up"),
            fov};
-    race_obj(obj, v, w, h, threads, repeats);
+    race_obj(obj, v, w, h, threads, repeats, ho);
     return 0;
   }
 

@@ -151,10 +151,17 @@ size_t Tracer::gather(RayType type, const Node& node, const Ray& r, double tmin,
   counters_.box_tests[static_cast<int>(type)] += node.children.size();
   gather_children(node.children, r, tmin, tmax, scratch_);
   if (sorted) {
-    std::sort(scratch_.begin() + static_cast<std::ptrdiff_t>(begin), scratch_.end(),
-              [](const Candidate& a, const Candidate& b) {
-                return a.t0 < b.t0 || (a.t0 == b.t0 && a.edge < b.edge);
-              });
+    // By entry, ties by child index: a total order, so any sort gives this
+    // one. Insertion: a node's few pierced children come nearly in order.
+    for (size_t i = begin + 1; i < scratch_.size(); ++i) {
+      Candidate c = scratch_[i];
+      size_t j = i;
+      for (; j > begin && (c.t0 < scratch_[j - 1].t0 ||
+                           (c.t0 == scratch_[j - 1].t0 && c.edge < scratch_[j - 1].edge));
+           --j)
+        scratch_[j] = scratch_[j - 1];
+      scratch_[j] = c;
+    }
   }
   return begin;
 }

@@ -17,7 +17,7 @@ namespace boxwood {
 
 struct HierarchyOptions {
   int branching = 8;     // children of an interior node, 2..64 (8 measured best: BENCHMARKS.md)
-  int leaf = 4;          // at most this many items go directly under one node, 1..64
+  int leaf = 16;         // at most this many items go directly under one node (a face array), 1..64
   bool oriented = true;  // principal-axis boxes; false: axis-aligned in the mesh's frame
   int bins = 16;         // candidate split planes per axis
 };
