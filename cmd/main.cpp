@@ -1,4 +1,4 @@
-// boxwood: one binary, subcommands render, info (and build, serve, bench).
+// boxwood: one binary, subcommands render, merge, info, build, serve, bench.
 #include <malloc.h>
 
 #include <cstdio>
@@ -10,7 +10,7 @@
 int main(int argc, char** argv) {
   // One malloc arena: the blocks one thread's evictions free are then reused by
   // another's loads, so resident memory follows the working-set budget instead
-  // of growing an arena per thread (docs/BENCHMARKS.md, issue 3).
+  // of growing an arena per thread (docs/BENCHMARKS.md).
   mallopt(M_ARENA_MAX, 1);
   CLI::App app{"Boxwood: a streaming, out-of-core renderer of box hierarchies"};
   app.require_subcommand(1);
@@ -23,6 +23,8 @@ int main(int argc, char** argv) {
   auto render = boxwood::add_render_command(app);
   auto info = boxwood::add_info_command(app);
   commands = {{app.get_subcommand("render"), render}, {app.get_subcommand("info"), info}};
+  auto merge = boxwood::add_merge_command(app);
+  commands.emplace_back(app.get_subcommand("merge"), merge);
   auto build = boxwood::add_build_command(app);
   commands.emplace_back(app.get_subcommand("build"), build);
   auto bench = boxwood::add_bench_command(app);

@@ -1,11 +1,13 @@
 #include "service/routes_images.h"
 
 #include <atomic>
+#include <chrono>
+#include <cstdio>
 
 #include "core/camera.h"
+#include "imageio/image_io.h"
 #include "service/etag.h"
 #include "service/http_util.h"
-#include "imageio/image_io.h"
 #include "service/tile_math.h"
 
 namespace boxwood {
@@ -47,11 +49,11 @@ Clock::time_point deadline_after(double seconds) {
          std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
 }
 
-// The scene held for reading until the answer is made (scene_guard.h).
-std::unique_ptr<ReadLockedScene> read_scene(ServiceState& st, const std::string& name) {
-  auto r = st.scenes.read(name);
-  if (!r) throw HttpError(404, "no scene '" + name + "'");
-  return r;
+// The scene's snapshot, held until the answer is made.
+std::shared_ptr<const ServedScene> read_scene(ServiceState& st, const std::string& name) {
+  auto s = st.scenes.find(name);
+  if (!s) throw HttpError(404, "no scene '" + name + "'");
+  return s;
 }
 
 Bytes render_bytes(ServiceState& st, const ImageJob& j, Clock::time_point deadline) {
@@ -97,6 +99,10 @@ void answer(ServiceState& st, const httplib::Request& req, httplib::Response& re
   std::string etag = etag_of(j);
   res.set_header("ETag", etag);
   res.set_header("Cache-Control", "no-cache");  // revalidate: an edit may change any tile
+  // The same for nginx in front of replicas (docker/nginx.conf.in), which
+  // takes no-cache for "do not store": store it, stale at once, so that every
+  // use is revalidated by this ETag.
+  res.set_header("X-Accel-Expires", "@1");
   if (req.has_header("If-None-Match") &&
       etag_matches(req.get_header_value("If-None-Match"), etag)) {
     res.status = 304;
@@ -108,7 +114,18 @@ void answer(ServiceState& st, const httplib::Request& req, httplib::Response& re
     bytes = empty_bytes(st, j);
     res.set_header("X-Boxwood-Tile", "empty");
   } else {
-    bytes = st.tiles.get_or_compute(etag, [&] { return render_bytes(st, j, deadline); });
+    // How long the render took, for the viewer's chart (the Resource Timing
+    // API shows a same-origin Server-Timing header to the page).
+    auto start = Clock::now();
+    bool rendered = false;
+    bytes = st.tiles.get_or_compute(etag, [&] {
+      rendered = true;
+      return render_bytes(st, j, deadline);
+    });
+    double ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+    char timing[64];
+    std::snprintf(timing, sizeof timing, "%s;dur=%.3f", rendered ? "render" : "tile-cache", ms);
+    res.set_header("Server-Timing", timing);
   }
   res.status = 200;
   res.set_content(*bytes, content_type(j.ext));
@@ -118,8 +135,7 @@ void tile(ServiceState& st, const httplib::Request& req, httplib::Response& res)
   auto deadline = deadline_after(st.options.limits.render_deadline_s);
   Query q(req, {});
   ImageJob j;
-  auto reader = read_scene(st, req.matches[1]);
-  j.served = reader->served;
+  j.served = read_scene(st, req.matches[1]);
   const std::string view_name = req.matches[2];
   const View* view = find_view(*j.served->scene, view_name);
   if (!view) throw HttpError(404, no_such_view(*j.served->scene, view_name));
@@ -144,8 +160,7 @@ void any_view(ServiceState& st, const httplib::Request& req, httplib::Response& 
   const ServeLimits& lim = st.options.limits;
   Query q(req, {"view", "eye", "look", "up", "fov", "w", "h", "spp", "lod"});
   ImageJob j;
-  auto reader = read_scene(st, req.matches[1]);
-  j.served = reader->served;
+  j.served = read_scene(st, req.matches[1]);
   ViewChoice c;
   c.name = q.text("view").value_or("");
   c.eye = q.vec3("eye");

@@ -30,8 +30,8 @@ add_dependencies(boxwood_process_tests boxwood)
 target_link_libraries(boxwood_process_tests PRIVATE OpenVDB::openvdb)
 
 # The extra labels, by test name, applied when ctest reads the discovered tests.
-set(CONCURRENT "(^|/)(Determinism|WorkingSet|WorkingSetConcurrent|Lru[A-Za-z]*|StoreRender|StoreRoundTrip|Store[A-Za-z]*|Patches|Vdb[A-Za-z]*|TileCache|RenderGate|TileMath|Etag|Serve[A-Za-z]*)[./]")
-set(SLOW "(ServeIdentity[.]Tiles|ServeViewer[.]|StoreCli[.]AKilledBuild|ServeHttp[.]RawProtocolAbuse|StoreRoundTrip[.]|VdbFog[.]MediumAbsorbs|MeshObj[.]LargeFile)")
+set(CONCURRENT "(^|/)(AccessTraceStore|Determinism|WorkingSet|WorkingSetConcurrent|Lru[A-Za-z]*|StoreRender|StoreRoundTrip|Store[A-Za-z]*|Patches|Vdb[A-Za-z]*|TileCache|RenderGate|TileMath|Etag|Serve[A-Za-z]*)[./]")
+set(SLOW "(ServeIdentity[.]Tiles|ServeReplicas[A-Za-z]*[.]|SlurmShards[.]|RenderShards[.](AnImage|AKilled|Shards)|ServeViewer[.]|StoreCli[.]AKilledBuild|ServeHttp[.]RawProtocolAbuse|StoreRoundTrip[.]|VdbFog[.]MediumAbsorbs|MeshObj[.]LargeFile)")
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/labels.cmake "
 foreach(tier unit service process)
   foreach(t IN LISTS boxwood_\${tier}_tests_TESTS)
@@ -47,3 +47,7 @@ foreach(tier unit service process)
 endforeach()
 ")
 set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/labels.cmake)
+
+# The dependency rule between the rooms (docs/ARCHITECTURE.md).
+add_test(NAME Layout.IncludesFollowTheRule COMMAND bash ${PROJECT_SOURCE_DIR}/tools/check_layout.sh)
+set_tests_properties(Layout.IncludesFollowTheRule PROPERTIES LABELS unit)
