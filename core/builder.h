@@ -76,6 +76,9 @@ class GraphBuilder {
 
   // Streams to `sink` at each checkpoint (nullptr: the graph keeps everything).
   void set_sink(GraphSink* sink) { sink_ = sink; }
+  // Whether this build is written out (a store) rather than kept for a render:
+  // what would be loaded lazily is then made now.
+  bool streaming() const { return sink_ != nullptr; }
   // `p` is finished: a streaming build writes out everything built so far. A
   // node is final once built, so any moment would do; checkpoints after whole
   // pieces let the sink lay each piece out together. Without a sink, a no-op.

@@ -24,6 +24,11 @@ class Expander {
   // pure function of `deferred`: an expansion redone after an eviction, or on
   // another thread, is then the same, and so is the image.
   virtual Node expand(const Node& deferred) const = 0;
+  // True when expanding only reads what the node already is (a grid's node
+  // loaded from its file when first pierced) rather than refining a stand-in:
+  // such a node is never taken for a point-box under the tolerance, so it
+  // renders the same whether it is deferred or was read at build time.
+  virtual bool loads_only() const { return false; }
 };
 
 // Registration is explicit (a loader registers what its scenes use) and

@@ -24,9 +24,10 @@ enum class TerminalKind : uint8_t {
   // A flat box whose shading normal varies over it: `params` holds the
   // normal plane (interpolated vertex normals, core/terminal.h).
   NormalPlane = 1,
-  // A VDB leaf's surface cells, each a point-box (`params`: core/vdb_leaf.h).
+  // A VDB level set's block of leaves; each surface cell is a point-box
+  // (`params`: core/vdb_surface.h).
   VoxelCells = 2,
-  // A VDB leaf's density samples: a medium, not a surface (core/vdb_fog.h).
+  // A VDB fog volume's block of density: a medium, not a surface (core/vdb_fog.h).
   FogBrick = 3,
 };
 constexpr int kTerminalKinds = 4;

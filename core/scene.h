@@ -24,6 +24,10 @@ struct Effects {
   bool refraction = false;
   int max_depth = 5;
   bool volumes = true;  // fog volumes (only scenes with a medium pay for them)
+  // How media are marched (core/vdb_fog.h): the step in voxels where the
+  // density varies, and the fraction of light under which a ray stops.
+  double volume_step = 1;
+  double volume_cutoff = 0.01;
 };
 
 struct NodeCounts {

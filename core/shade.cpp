@@ -74,7 +74,8 @@ Color Shader::through_media(const Ray& ray, std::vector<VolumeStep>& steps, doub
   double through = 1;
   Color light_sum{0, 0, 0};
   for (const VolumeStep& st : steps) {
-    if (st.t >= hit_t || through < 1e-4) break;
+    // Past the cutoff what is left of the light behind no longer counts.
+    if (st.t >= hit_t || through < scene_.effects.volume_cutoff) break;
     double absorbed = 1 - std::exp(-st.optical_depth);
     const Material& m = scene_.materials.at(st.material);
     Vec3 p = ray.at(st.t);
@@ -85,7 +86,7 @@ Color Shader::through_media(const Ray& ray, std::vector<VolumeStep>& steps, doub
       double dist = point ? length(l) : kInfinity;
       if (length(l) == 0) continue;
       double visible = 1;
-      if (plan_.shadows && light.shadows && through * absorbed > 1e-3)
+      if (plan_.shadows && light.shadows)
         visible = tracer_.transmittance(RayType::Shadow, {p, normalize(l)}, 0, dist, fp, 0);
       in += light.color * visible;
     }

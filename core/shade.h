@@ -10,7 +10,7 @@ class Shader {
  public:
   Shader(const Scene& scene, const EffectPlan& plan, TraceCounters& counters)
       : scene_(scene), plan_(plan), tracer_(scene, counters) {
-    tracer_.set_volumes(plan.volumes);
+    tracer_.set_volumes(plan.volumes, scene.effects.volume_step, scene.effects.volume_cutoff);
   }
 
   // Light arriving along -ray.d (ray.d of unit length).

@@ -5,16 +5,20 @@
 
 #include "core/trace.h"
 #include "core/vdb_fog.h"
-#include "core/vdb_leaf.h"
+#include "core/vdb_surface.h"
 
 namespace boxwood {
 
 const char* terminal_kind_name(TerminalKind k) {
   switch (k) {
-    case TerminalKind::Box: return "box";
-    case TerminalKind::NormalPlane: return "normal plane";
-    case TerminalKind::VoxelCells: return "voxel cells";
-    case TerminalKind::FogBrick: return "fog brick";
+    case TerminalKind::Box:
+      return "box";
+    case TerminalKind::NormalPlane:
+      return "normal plane";
+    case TerminalKind::VoxelCells:
+      return "voxel block";
+    case TerminalKind::FogBrick:
+      return "fog block";
   }
   return "unknown";
 }
@@ -30,8 +34,10 @@ std::string check_terminal(const Node& n) {
         return "a terminal's normal plane has " + std::to_string(n.params.size()) +
                " numbers, not " + std::to_string(kNormalPlaneParams);
       return "";
-    case TerminalKind::VoxelCells: return check_voxel_cells(n);
-    case TerminalKind::FogBrick: return check_fog_brick(n);
+    case TerminalKind::VoxelCells:
+      return check_voxel_block(n);
+    case TerminalKind::FogBrick:
+      return check_fog_block(n);
   }
   return "an unknown terminal kind";
 }
@@ -44,8 +50,9 @@ bool intersect_terminal(const Node& n, const Ray& r, double tmin, double tmax, u
     case TerminalKind::NormalPlane:
       return path != exclude && intersect_terminal(n, r, tmin, tmax, &hit->t);
     case TerminalKind::VoxelCells:
-      return intersect_voxel_leaf(n, r, tmin, tmax, path, exclude, &hit->t, &hit->part);
-    case TerminalKind::FogBrick: return false;
+      return intersect_voxel_block(n, r, tmin, tmax, path, exclude, &hit->t, &hit->part);
+    case TerminalKind::FogBrick:
+      return false;
   }
   return false;
 }
@@ -130,14 +137,16 @@ Vec3 normal_plane_at(const Node& n, Vec3 p) {
 TerminalSurface terminal_surface(const Node& n, const Ray& r, const TerminalHit& hit,
                                  uint64_t path) {
   switch (n.terminal) {
-    case TerminalKind::Box: return {n.normal, box_normal(n), 0, path};
+    case TerminalKind::Box:
+      return {n.normal, box_normal(n), 0, path};
     case TerminalKind::NormalPlane:
       return {normal_plane_at(n, r.at(hit.t)), box_normal(n), 0, path};
     case TerminalKind::VoxelCells: {
-      Vec3 g = voxel_leaf_normal(n, hit.part, r.at(hit.t));
+      Vec3 g = voxel_block_normal(n, hit.part, r.at(hit.t));
       return {g, g, voxel_cell_diagonal(n, hit.part) / length(r.d), extend_path(path, hit.part)};
     }
-    case TerminalKind::FogBrick: break;
+    case TerminalKind::FogBrick:
+      break;
   }
   return {n.normal, n.normal, 0, path};
 }

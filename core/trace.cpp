@@ -6,6 +6,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "core/expander.h"
 #include "core/vdb_fog.h"
 
 namespace boxwood {
@@ -72,8 +73,9 @@ struct Tracer::AnySearch {
   double tmin, tmax;
   Footprint fp;  // only its tolerance: shadows are not clipped
   uint64_t exclude;
+  double cutoff;  // done once no more than this is left (0 without media)
   double transmit = 1;
-  bool done() const { return transmit == 0.0; }
+  bool done() const { return transmit <= cutoff; }
 };
 
 bool Tracer::enter_root(RayType type, const Ray& world, double tmin, double tmax, Ray* local) {
@@ -98,7 +100,7 @@ Hit Tracer::nearest(RayType type, const Ray& world, double tmin, double tmax, co
 
 double Tracer::transmittance(RayType type, const Ray& world, double tmin, double tmax,
                              const Footprint& fp, uint64_t exclude) {
-  AnySearch s{type, tmin, tmax, fp, exclude};
+  AnySearch s{type, tmin, tmax, fp, exclude, volume_cutoff_};
   Ray r;
   if (!enter_root(type, world, tmin, tmax, &r)) return s.transmit;
   NodePtr root = scene_.nodes->get(scene_.root.child);
@@ -145,7 +147,8 @@ Tracer::Reached Tracer::reach_child(const Node& node, const Candidate& c, double
     *child = &node.inline_children[c.edge];
   }
   if ((*child)->kind != NodeKind::Deferred) return Reached::Node;
-  if (tol_px > 0 && size < tol_px * footprint) return Reached::PointBox;
+  if (tol_px > 0 && size < tol_px * footprint && !expander((*child)->expander).loads_only())
+    return Reached::PointBox;
   *hold = scene_.nodes->expand(e.child, **child);
   *child = hold->get();
   return Reached::Node;
@@ -202,7 +205,7 @@ void Tracer::nearest_below(NearestSearch& s, const Node& node, const Ray& r, con
       // are recorded (the shader drops those behind the final one).
       double ext = extinction(node);
       if (!s.volume || ext <= 0) return;
-      march_fog(node, r, s.tmin, s.tmax, [&](double t, double dl) {
+      march_fog(node, r, s.tmin, s.tmax, {volume_step_}, [&](double t, double dl) {
         s.volume->push_back({t, ext * dl, node.material});
       });
       return;
@@ -255,9 +258,10 @@ void Tracer::any_below(AnySearch& s, const Node& node, const Ray& r, const Frame
     if (node.terminal == TerminalKind::FogBrick) {
       double ext = extinction(node);
       if (!volumes_ || ext <= 0) return;
-      double optical_depth = 0;
-      march_fog(node, r, s.tmin, s.tmax, [&](double, double dl) { optical_depth += ext * dl; });
-      s.transmit *= std::exp(-optical_depth);
+      // The depth that leaves the light under the cutoff is enough.
+      double enough = s.cutoff > 0 ? std::log(s.transmit / s.cutoff) / ext : kInfinity;
+      double od = fog_depth(node, r, s.tmin, s.tmax, {volume_step_}, enough);
+      s.transmit *= std::exp(-ext * od);
       return;
     }
     TerminalHit h;

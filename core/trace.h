@@ -82,8 +82,14 @@ class Tracer {
               uint64_t exclude = 0, std::vector<VolumeStep>* volume = nullptr);
 
   // Whether media (fog bricks) are seen and cast shadows; off, they are not
-  // there at all (the effect plan's `volumes`).
-  void set_volumes(bool on) { volumes_ = on; }
+  // there at all (the effect plan's `volumes`). `step`: how finely they are
+  // marched, in voxels (core/vdb_fog.h); `cutoff`: a shadow ray stops once
+  // less than this fraction of its light is left.
+  void set_volumes(bool on, double step = 1, double cutoff = 0) {
+    volumes_ = on;
+    volume_step_ = step;
+    volume_cutoff_ = on ? cutoff : 0;
+  }
 
   // Fraction of light passing along the ray in [tmin, tmax]: 0 when an opaque
   // surface is in the way, the product of k_t of transparent ones otherwise.
@@ -122,6 +128,7 @@ class Tracer {
   const Scene& scene_;
   TraceCounters& counters_;
   bool volumes_ = false;
+  double volume_step_ = 1, volume_cutoff_ = 0;
   std::vector<Candidate> scratch_;
 };
 

@@ -18,6 +18,17 @@ target_sources(boxwood_scenes PRIVATE mesh.cpp mesh_obj.cpp mesh_gltf.cpp
 target_link_libraries(boxwood_scenes PRIVATE tinyobjloader::tinyobjloader_double TinyGLTF::TinyGLTF
   PkgConfig::STB)
 
-# OpenVDB grids (issue 5): only vdb_import.cpp includes OpenVDB's headers.
-target_sources(boxwood_scenes PRIVATE vdb_import.cpp)
-target_link_libraries(boxwood_scenes PRIVATE OpenVDB::openvdb)
+# OpenVDB grids: files are read by vdb_file.cpp with blosc and zlib; only the
+# built-in grids need OpenVDB, made by a module loaded on first use
+# (scenes/vdb_module.h), so a process that renders a file never maps OpenVDB.
+pkg_check_modules(BLOSC REQUIRED IMPORTED_TARGET blosc)
+find_package(ZLIB REQUIRED)
+target_sources(boxwood_scenes PRIVATE vdb_file.cpp vdb_mirror.cpp vdb_module.cpp)
+target_link_libraries(boxwood_scenes PRIVATE PkgConfig::BLOSC ZLIB::ZLIB ${CMAKE_DL_LIBS})
+add_library(boxwood_openvdb MODULE vdb_import.cpp)
+boxwood_target(boxwood_openvdb)
+target_link_libraries(boxwood_openvdb PRIVATE OpenVDB::openvdb)
+add_dependencies(boxwood_scenes boxwood_openvdb)
+target_compile_definitions(boxwood_scenes PRIVATE
+  BOXWOOD_VDB_MODULE_NAME="$<TARGET_FILE_NAME:boxwood_openvdb>"
+  BOXWOOD_VDB_MODULE_PATH="$<TARGET_FILE:boxwood_openvdb>")

@@ -130,7 +130,7 @@ void SceneReader::read_materials() {
     object(m, w);
     only_keys(m, w,
               {"diffuse", "ambient", "specular", "shininess", "reflect", "transmit", "ior",
-               "extinction"});
+               "extinction", "scatter", "absorb"});
     Material mat;
     mat.name = name;
     if (m.contains("diffuse")) mat.diffuse = vec3(m["diffuse"], w + ".diffuse");
@@ -144,6 +144,19 @@ void SceneReader::read_materials() {
     if (mat.ior <= 0) fail(w + ".ior", "must be positive");
     for (double v : {mat.ambient, mat.specular, mat.reflect, mat.transmit, mat.extinction})
       if (v < 0) fail(w, "coefficients must not be negative");
+    if (m.contains("scatter") || m.contains("absorb")) {
+      // A medium by its coefficients (vdb_render's): it removes scatter +
+      // absorb per unit length at density 1 and scatters the first part of
+      // it, tinted by `diffuse` (white unless given).
+      if (m.contains("extinction"))
+        fail(w, "give \"extinction\" or \"scatter\" and \"absorb\", not both");
+      double sigma_s = number_or(m, "scatter", 0, w), sigma_a = number_or(m, "absorb", 0, w);
+      if (sigma_s < 0 || sigma_a < 0) fail(w, "coefficients must not be negative");
+      if (!(sigma_s + sigma_a > 0)) fail(w, "a medium needs scatter + absorb > 0");
+      mat.extinction = sigma_s + sigma_a;
+      if (!m.contains("diffuse")) mat.diffuse = {1, 1, 1};
+      mat.diffuse = mat.diffuse * (sigma_s / mat.extinction);
+    }
     if (name == "default") {
       materials_[0] = mat;
     } else {
@@ -290,9 +303,8 @@ Part SceneReader::build(const json& def, const std::string& w) {
       only_keys(def, w, {"type", "file", "material"});
       if (!def.contains("file")) fail(w, "a bezier definition needs \"file\" (a .bpt file)");
       std::string file = string(def["file"], w + ".file");
-      auto patches = file == "builtin:teapot"
-                         ? parse_bpt(kTeapotBpt, "builtin:teapot")
-                         : read_bpt_file(path_in(base_dir_, file));
+      auto patches = file == "builtin:teapot" ? parse_bpt(kTeapotBpt, "builtin:teapot")
+                                              : read_bpt_file(path_in(base_dir_, file));
       register_patch_expander();
       uint32_t m = material_of(def, w);
       std::vector<Placed> placed;
@@ -447,6 +459,18 @@ void SceneReader::read_effects(Scene& s) {
       if (d < 0 || d > 64 || d != std::floor(d))
         fail(w + ".max_depth", "must be an integer from 0 to 64");
       s.effects.max_depth = static_cast<int>(d);
+      continue;
+    }
+    if (it.key() == "volume_step") {  // voxels, where a medium's density varies
+      double v = number(it.value(), w + ".volume_step");
+      if (!(v >= 1.0 / 64 && v <= 64)) fail(w + ".volume_step", "must be from 1/64 to 64 voxels");
+      s.effects.volume_step = v;
+      continue;
+    }
+    if (it.key() == "volume_cutoff") {  // the light left under which a ray stops
+      double v = number(it.value(), w + ".volume_cutoff");
+      if (!(v >= 0 && v < 1)) fail(w + ".volume_cutoff", "must be from 0 to below 1");
+      s.effects.volume_cutoff = v;
       continue;
     }
     if (!it.value().is_boolean()) fail(w + "." + it.key(), "expected true or false");

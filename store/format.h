@@ -9,7 +9,9 @@ namespace boxwood {
 
 // 2: terminal records carry their normal plane (interpolated vertex normals).
 // 3: terminal records name their kind (box, normal plane, voxel cells, fog).
-constexpr int kStoreFormatVersion = 3;
+// 4: VDB grids as blocks (a level-1 node's leaves in one terminal, walked by
+//    a DDA) and the effects' volume step and cutoff.
+constexpr int kStoreFormatVersion = 4;
 constexpr const char* kStoreFormatName = "boxwood-store";
 constexpr uint32_t kStoreApplicationId = 0x426F7877;  // "Boxw"
 constexpr uint32_t kClusterMagic = 0x4C435842;        // "BXCL" little-endian

@@ -123,7 +123,9 @@ MetaRows meta_rows(const Scene& s, const Edge& root, const StoreLayout& layout) 
                        {"reflection", e.reflection},
                        {"refraction", e.refraction},
                        {"max_depth", e.max_depth},
-                       {"volumes", e.volumes}}
+                       {"volumes", e.volumes},
+                       {"volume_step", e.volume_step},
+                       {"volume_cutoff", e.volume_cutoff}}
                       .dump()},
       {"background", vec(s.background).dump()},
       {"ambient", vec(s.ambient).dump()},
@@ -161,9 +163,10 @@ Scene scene_from_meta(const std::map<std::string, std::string>& rows, const std:
     s.lights = lights_from(parsed("lights"));
     s.views = views_from(parsed("views"));
     json e = parsed("effects");
-    s.effects = {e.at("shadows").get<bool>(), e.at("reflection").get<bool>(),
-                 e.at("refraction").get<bool>(), e.at("max_depth").get<int>(),
-                 e.value("volumes", true)};
+    s.effects = {e.at("shadows").get<bool>(),        e.at("reflection").get<bool>(),
+                 e.at("refraction").get<bool>(),     e.at("max_depth").get<int>(),
+                 e.at("volumes").get<bool>(),        e.at("volume_step").get<double>(),
+                 e.at("volume_cutoff").get<double>()};
     s.background = vec(parsed("background"));
     s.ambient = vec(parsed("ambient"));
     s.counts = counts_from_json(parsed("counts"));

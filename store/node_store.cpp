@@ -6,7 +6,6 @@
 
 #include "core/patch_expander.h"
 #include "core/tree_expander.h"
-#include "core/vdb_leaf.h"
 #include "store/format.h"
 #include "store/record.h"
 #include "store/sqlite_db.h"
@@ -157,7 +156,6 @@ Scene open_store(const std::string& path, const WorkingSetOptions& cache) {
   // A store's deferred nodes name their expanders; nothing else registers them.
   register_patch_expander();
   register_tree_expander();
-  register_vdb_expander();
   NodeStoreOptions o;
   o.mmap = cache.budget_bytes == 0;
   auto store = std::make_shared<NodeStore>(path, o);

@@ -6,6 +6,7 @@ set -euo pipefail
 PACKAGES=(
   build-essential cmake ninja-build pkg-config clang-format
   libopenvdb-dev libopenvdb-tools libboost-iostreams-dev
+  libblosc-dev zlib1g-dev  # scenes/vdb_file.cpp reads .vdb files without OpenVDB
   libopenimageio-dev openimageio-tools libpng-dev
   libglm-dev libcpp-httplib-dev libsqlite3-dev sqlite3 libtbb-dev
   libgtest-dev libgmock-dev libbenchmark-dev nlohmann-json3-dev libcli11-dev

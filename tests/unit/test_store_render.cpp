@@ -5,9 +5,11 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <fstream>
 
 #include "core/render.h"
 #include "frontend/source.h"
+#include "scenes/vdb_import.h"
 #include "store/node_store.h"
 #include "tests/store_support.h"
 
@@ -182,6 +184,50 @@ TEST(StoreRoundTrip, EveryBuiltInAndSampleSceneRendersFromItsStoreBitForBit) {
     rs.threads = 2;
     Image want = render(mem, mem.views.at(0), rs).image;
     EXPECT_TRUE(test::same_pixels(render(st, st.views.at(0), rs).image, want)) << src;
+  }
+}
+
+// Every kind of VDB node a grid read from a file becomes — a level set's
+// blocks hit at the voxel box or refined, a fog's blocks of leaves and tiles —
+// renders from a store (which holds the blocks themselves, made at build)
+// exactly as from the file (whose blocks are read only when a ray pierces
+// them), lit and shadowed; the store needs the file no more.
+TEST(StoreRoundTrip, EveryVdbKindFromAFileRendersFromItsStoreBitForBit) {
+  test::TempDir dir;
+  std::string ls = dir.path("shape.vdb"), fog = dir.path("fog.vdb");
+  write_builtin_vdb(ls, 0.04, false);
+  write_builtin_vdb(fog, 0.04, true, 1 /* zip */);
+  struct Kind {
+    const char* name;
+    std::string definition;
+  };
+  std::vector<Kind> kinds = {
+      {"box", R"("file": ")" + ls + R"(", "accuracy": "box", "material": "clay")"},
+      {"refined", R"("file": ")" + ls + R"(", "accuracy": "refined", "material": "clay")"},
+      {"fog", R"("file": ")" + fog + R"(", "fog": true, "material": "smoke")"}};
+  for (const Kind& k : kinds) {
+    SCOPED_TRACE(k.name);
+    std::string scene = dir.path(std::string(k.name) + ".json");
+    std::ofstream(scene) << R"({"materials": {"clay": {"diffuse": [0.8, 0.5, 0.3]},
+        "smoke": {"scatter": 1.5, "absorb": 0.5}, "floor": {}},
+      "definitions": {"g": {"type": "vdb", )"
+                         << k.definition << R"(},
+        "floor": {"type": "rect", "size": [8, 8], "material": "floor"}},
+      "root": [{"ref": "g"}, {"ref": "floor", "transform": [{"translate": [0, 0, -1.6]}]}],
+      "lights": [{"position": [-4, -6, 7]}], "effects": {"shadows": true},
+      "views": {"v": {"eye": [3.2, -5.2, 2.6], "look": [0, 0, 0], "fov": 40}}})";
+    Scene mem = open_source(scene, {});
+    std::string db = dir.path(std::string(k.name) + ".db");
+    build_store(db, [&](GraphSink& sink) { return load_scene_source(scene, &sink); });
+    Scene st = open_source(db, {});
+    RenderSettings rs;
+    rs.width = 64;
+    rs.height = 48;
+    rs.threads = 2;
+    RenderResult want = render(mem, mem.views.at(0), rs);
+    EXPECT_GT(mem.nodes->cache_counters().expansions, 0u) << "the file's blocks are read lazily";
+    EXPECT_TRUE(test::same_pixels(render(st, st.views.at(0), rs).image, want.image));
+    EXPECT_EQ(st.nodes->cache_counters().expansions, 0u) << "the store holds the blocks";
   }
 }
 

@@ -1,17 +1,21 @@
-// builtin:vdb through the working set: leaves are expanded only when pierced,
-// and the image is the same for any cache budget (even one far under the
-// expanded grid, which keeps evicting) and any thread count.
+// builtin:vdb through the working set: blocks (level-1 nodes) are expanded
+// only when pierced, and the image is the same for any cache budget (even
+// one far under the expanded grid, which keeps evicting) and any thread
+// count; the DDA through a block meets the cell a brute-force search over all
+// of them meets.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/effect_plan.h"
+#include "core/expander.h"
 #include "core/reference.h"
 #include "core/render.h"
 #include "core/terminal.h"
 #include "core/trace.h"
 #include "core/vdb_fog.h"
-#include "core/vdb_leaf.h"
+#include "core/vdb_surface.h"
 #include "scenes/builtin.h"
 #include "scenes/scene_json.h"
 #include "store/working_set.h"
@@ -36,25 +40,9 @@ Rendered render_vdb(const Scene& base, uint64_t budget, int threads) {
   return {r.image.rgb, s.nodes->cache_counters()};
 }
 
-TEST(Vdb, SameImageWhateverTheBudgetOrThreads) {
-  for (const char* spec : {"vdb", "vdb?refined=1"}) {
-    SCOPED_TRACE(spec);
-    Scene base = load_builtin(spec);
-    Rendered whole = render_vdb(base, 0, 1);
-    EXPECT_GT(whole.cache.expansions, 50u);
-    EXPECT_EQ(whole.cache.evictions, 0u);
-    Rendered tiny = render_vdb(base, 256 << 10, 2);
-    EXPECT_LT(tiny.cache.budget_bytes, whole.cache.peak_bytes / 10);
-    EXPECT_GT(tiny.cache.evictions, 0u);
-    EXPECT_EQ(tiny.rgb, whole.rgb);
-    EXPECT_EQ(render_vdb(base, 2 << 20, 8).rgb, whole.rgb);
-  }
-}
-
-// Only leaves a ray pierces are expanded: a narrow view sees a few of them.
-TEST(Vdb, ExpandsOnlyPiercedLeaves) {
-  Scene s = load_builtin("vdb");
-  uint64_t leaves = 0;
+// Deferred block nodes of a scene held in memory (its ids are indices).
+std::vector<NodePtr> deferred_blocks(const Scene& s) {
+  std::vector<NodePtr> out;
   for (NodeId id = 0;; ++id) {
     NodePtr n;
     try {
@@ -62,20 +50,65 @@ TEST(Vdb, ExpandsOnlyPiercedLeaves) {
     } catch (const std::exception&) {
       break;
     }
-    if (n->kind == NodeKind::Deferred && n->expander == kExpanderVdb) ++leaves;
+    if (n->kind == NodeKind::Deferred && n->expander == kExpanderVdb) out.push_back(n);
   }
-  EXPECT_GT(leaves, 500u);
+  return out;
+}
+
+TEST(Vdb, SameImageWhateverTheBudgetOrThreads) {
+  for (const char* spec : {"vdb", "vdb?refined=1"}) {
+    SCOPED_TRACE(spec);
+    Scene base = load_builtin(spec);
+    Rendered whole = render_vdb(base, 0, 1);
+    EXPECT_GT(whole.cache.expansions, 4u);
+    EXPECT_EQ(whole.cache.evictions, 0u);
+    // A budget of about one block keeps evicting (a block is a level-1
+    // node's leaves, some hundreds of kilobytes).
+    Rendered small = render_vdb(base, whole.cache.peak_bytes / 5, 2);
+    EXPECT_GT(small.cache.evictions, 0u);
+    EXPECT_EQ(small.rgb, whole.rgb);
+    EXPECT_EQ(render_vdb(base, whole.cache.peak_bytes / 2, 8).rgb, whole.rgb);
+  }
+}
+
+// The grid's level-1 nodes are deferred and read only when a ray pierces
+// them: a narrow view reads a few of them.
+TEST(Vdb, ExpandsOnlyPiercedBlocks) {
+  Scene s = load_scene_text(R"({"definitions": {"s": {"type": "vdb", "file": "builtin:vdb",
+      "voxel": 0.006}}, "root": [{"ref": "s"}],
+      "views": {"v": {"eye": [3.2, -5.2, 2.6], "look": [0, 0, 0], "fov": 40}}})",
+                            "test", ".");
+  size_t blocks = deferred_blocks(s).size();
+  EXPECT_GT(blocks, 40u);
   Rendered all = render_vdb(s, 0, 1);
-  EXPECT_LT(all.cache.expansions, leaves);  // the far side is never expanded
+  EXPECT_LT(all.cache.expansions, blocks);  // the far side is never read
   View narrow = s.views.at(0);
-  narrow.fov = 3;
+  narrow.fov = 2;
   Scene w = s;
   w.nodes = std::make_shared<WorkingSet>(s.nodes, WorkingSetOptions{});
   RenderSettings rs;
   rs.width = 16;
   rs.height = 12;
   render(w, narrow, rs);
-  EXPECT_LT(w.nodes->cache_counters().expansions, leaves / 20);
+  EXPECT_LE(w.nodes->cache_counters().expansions, blocks / 10);
+}
+
+// A block node is never taken for a point-box under the tolerance: it is the
+// grid's own node read late, not an approximation (so it renders as a store,
+// which holds the block itself, does).
+TEST(Vdb, BlocksAreNotStoppedByTheTolerance) {
+  Scene s = load_builtin("vdb");
+  for (const NodePtr& d : deferred_blocks(s)) EXPECT_TRUE(expander(d->expander).loads_only());
+  Scene w = s;
+  w.nodes = std::make_shared<WorkingSet>(s.nodes, WorkingSetOptions{});
+  RenderSettings rs;
+  rs.width = 40;
+  rs.height = 30;
+  rs.tol_px = 1000;  // every block is far under it
+  RenderResult huge_tol = render(w, w.views.at(0), rs);
+  rs.tol_px = 0.5;
+  RenderResult normal = render(w, w.views.at(0), rs);
+  EXPECT_EQ(huge_tol.image.rgb, normal.image.rgb);
 }
 
 // A leaf's expansion is one terminal holding its cells (a cell array); each
@@ -115,6 +148,111 @@ TEST(Vdb, SameHitsAsBruteForceOverEveryCell) {
     }
     EXPECT_GT(hits, 500);
     EXPECT_GT(same_leaf_again, 0);
+  }
+}
+
+// The DDA through a block's slots and cells against a brute-force search of
+// every surface cell, done independently: refined, the first zero along the
+// ray by dense sampling and bisection of the trilinear field in each cell;
+// box, the middle of the chord through each cell's zero-set hull where the
+// field changes sign. The nearest over all cells must be the DDA's hit.
+double trilinear(const VdbCell& c, Vec3 p) {
+  Vec3 u = p - c.lo;
+  for (int a = 0; a < 3; ++a) u[a] = std::clamp(u[a], 0.0, 1.0);
+  double v = 0;
+  for (int k = 0; k < 8; ++k) {
+    double w = ((k & 4) ? u.x : 1 - u.x) * ((k & 2) ? u.y : 1 - u.y) * ((k & 1) ? u.z : 1 - u.z);
+    v += w * c.corners[static_cast<size_t>(k)];
+  }
+  return v;
+}
+
+bool brute_force_refined(const VdbCell& c, const Ray& r, double* t) {
+  Interval iv;
+  if (!slab_test(c.lo, c.hi, SlabRay(r), 0, kInfinity, &iv)) return false;
+  constexpr int kSamples = 512;
+  double a = iv.t0, fa = trilinear(c, r.at(a));
+  if (fa == 0) return *t = a, true;
+  for (int i = 1; i <= kSamples; ++i) {
+    double b = iv.t0 + (iv.t1 - iv.t0) * i / kSamples, fb = trilinear(c, r.at(b));
+    if ((fa < 0) == (fb < 0) && fb != 0) {
+      a = b, fa = fb;
+      continue;
+    }
+    for (int k = 0; k < 80; ++k) {
+      double m = (a + b) / 2, fm = trilinear(c, r.at(m));
+      ((fa < 0) == (fm < 0) && fm != 0 ? a : b) = m;
+    }
+    return *t = b, true;
+  }
+  return false;
+}
+
+bool brute_force_box(const VdbCell& c, const Ray& r, double* t) {
+  Interval chord;
+  if (!slab_test(c.zero_lo, c.zero_hi, SlabRay(r), -kInfinity, kInfinity, &chord)) return false;
+  double mid = (chord.t0 + chord.t1) / 2;
+  if (chord.t0 < 0) return false;
+  auto crosses = [](double x, double y) { return (x < 0) != (y < 0) || x == 0 || y == 0; };
+  double f0 = trilinear(c, r.at(chord.t0)), fm = trilinear(c, r.at(mid));
+  double f1 = trilinear(c, r.at(chord.t1));
+  if (!crosses(f0, fm) && !crosses(fm, f1)) return false;
+  return *t = mid, true;
+}
+
+TEST(Vdb, DdaMeetsTheCellABruteForceSearchOfEveryCellMeets) {
+  for (const char* spec : {"vdb?coarse=1", "vdb?coarse=1&refined=1"}) {
+    SCOPED_TRACE(spec);
+    Scene s = load_builtin(spec);
+    bool refined = std::string(spec).find("refined") != std::string::npos;
+    // The block with the most surface cells.
+    Node block;
+    size_t most = 0;
+    for (const NodePtr& d : deferred_blocks(s)) {
+      Node b = expander(d->expander).expand(*d);
+      if (size_t n = voxel_block_cells(b).size(); n > most) most = n, block = std::move(b);
+    }
+    std::vector<VdbCell> cells = voxel_block_cells(block);
+    ASSERT_GT(cells.size(), 300u);
+    test::Rng rng(3);
+    int hits = 0, compared = 0, dda_only = 0;
+    for (int i = 0; i < 3000; ++i) {
+      Vec3 o = rng.unit_vector() * (3 * length(block.half));
+      Ray r{o, normalize(rng.in_box(-block.half, block.half) - o)};
+      double t_dda = 0;
+      uint32_t part = 0;
+      bool dda = intersect_voxel_block(block, r, 0, kInfinity, kRootPath, 0, &t_dda, &part);
+      double t_bf = kInfinity;
+      uint32_t part_bf = 0;
+      for (const VdbCell& c : cells) {
+        double t;
+        if ((refined ? brute_force_refined(c, r, &t) : brute_force_box(c, r, &t)) && t < t_bf)
+          t_bf = t, part_bf = c.part;
+      }
+      ++compared;
+      if (!dda && t_bf == kInfinity) continue;
+      // Dense sampling can miss a ray grazing the surface inside one cell,
+      // which the cubic's exact roots do not: the DDA may hit alone, never
+      // the search.
+      ASSERT_TRUE(dda) << "ray " << i << ": the search hits at " << t_bf << ", the DDA misses";
+      if (t_bf == kInfinity) {
+        ++dda_only;
+        continue;
+      }
+      ++hits;
+      EXPECT_NEAR(t_dda, t_bf, 1e-9 * t_bf) << "ray " << i;
+      if (std::fabs(t_dda - t_bf) > 1e-9 * t_bf) continue;
+      // Two cells meeting at the hit may both hold it.
+      if (part != part_bf) {
+        double t_other;
+        const VdbCell& c = *std::find_if(cells.begin(), cells.end(),
+                                         [&](const VdbCell& x) { return x.part == part; });
+        EXPECT_TRUE(refined ? brute_force_refined(c, r, &t_other) : brute_force_box(c, r, &t_other))
+            << "ray " << i;
+      }
+    }
+    EXPECT_GT(hits, 1000);
+    EXPECT_LT(dda_only, compared / 200);
   }
 }
 
@@ -171,29 +309,50 @@ TEST(VdbFog, MediumAbsorbsAndScattersOnlyWhenPlanned) {
   for (size_t i = 0; i < with.rgb.size(); ++i)
     if (std::fabs(with.rgb[i] - without.rgb[i]) > 1e-3) ++changed;
   EXPECT_GT(changed, with.rgb.size() / 20);  // the fog covers a good part of the view
-  EXPECT_EQ(render_vdb(fog, 128 << 10, 8).rgb, with.rgb);
+  // Under a budget some blocks are evicted and read again: the same image.
+  Rendered budget = render_vdb(fog, with.cache.peak_bytes * 2 / 3, 4);
+  EXPECT_GT(budget.cache.evictions, 0u);
+  EXPECT_EQ(budget.rgb, with.rgb);
 }
 
 TEST(VdbFog, OpticalDepthIsDensityTimesLength) {
-  // One brick of constant density 0.5 over 4 voxels along x, voxel size 1.
-  std::vector<Material> mats{Material{}};
-  MemoryGraph g;
-  GraphBuilder b(g, mats);
+  // One leaf of constant density 0.5 up to x = 4 (falling linearly to 0 at
+  // x = 5), next to a tile of density 0.25, in a block at the origin; voxel
+  // size 1, the frame index space itself.
   VdbLeafSamples s;
+  s.origin = {0, 0, 0};
   for (int x = 0; x < kVdbSamples; ++x)
     for (int y = 0; y < kVdbSamples; ++y)
       for (int z = 0; z < kVdbSamples; ++z) s.at(x, y, z) = x <= 4 ? 0.5f : 0.0f;
-  auto p = add_vdb_fog_brick(b, s, 0);
-  ASSERT_TRUE(p);
-  const Node& n = g.at(p->node);
+  VdbFogTile tile{{0, 8, 0}, 0.25f};
+  Vec3 half{64, 64, 64};
+  Node n = make_fog_block({0, 0, 0}, {64, 64, 64}, half, Summary{}, std::span(&tile, 1),
+                          std::span(&s, 1), 0);
   ASSERT_EQ(n.terminal, TerminalKind::FogBrick);
   ASSERT_EQ(check_terminal(n), "");
-  double sum = 0;
-  // Along x through the brick's frame: density 0.5 up to x = 4, then falling
-  // linearly to 0 at x = 5.
-  Ray r{p->def_to_node.point({-3, 4.2, 3.7}), {1, 0, 0}};
-  march_fog(n, r, 0, kInfinity, [&](double, double dl) { sum += dl; });
-  EXPECT_NEAR(sum, 0.5 * 4 + 0.25, 0.01);
+  for (double step : {0.25, 1.0, 4.0}) {
+    SCOPED_TRACE(step);
+    // Along x through the leaf: ∫ = 0.5·4 + 0.25 (the ramp), whatever the step.
+    Ray r{Vec3{-3, 4.2, 3.7} - Vec3{64, 64, 64}, {1, 0, 0}};
+    double sum = 0, last = -kInfinity;
+    march_fog(n, r, 0, kInfinity, {step}, [&](double t, double dl) {
+      EXPECT_GT(t, last);  // in order
+      last = t;
+      sum += dl;
+    });
+    // The midpoint rule's error, from the ramp, shrinks with the step (a
+    // shadow's depth is marched at twice it).
+    EXPECT_NEAR(sum, 0.5 * 4 + 0.25, 0.07 * step);
+    EXPECT_NEAR(fog_depth(n, r, 0, kInfinity, {step}, kInfinity), 0.5 * 4 + 0.25, 0.14 * step);
+    // Along y through the leaf's slot into the tile: the tile is exact.
+    Ray up{Vec3{2.5, -1, 3.5} - Vec3{64, 64, 64}, {0, 1, 0}};
+    EXPECT_NEAR(fog_depth(n, up, 0, kInfinity, {step}, kInfinity), 0.5 * 8 + 0.25 * 8, 1e-9);
+    // A depth past `enough` may stop early, but never short of it.
+    EXPECT_GE(fog_depth(n, up, 0, kInfinity, {step}, 1.0), 1.0);
+  }
+  Node u = make_uniform_fog({4, 4, 4}, Summary{}, 0.5f, 0);
+  ASSERT_EQ(check_terminal(u), "");
+  EXPECT_NEAR(fog_depth(u, Ray{{-10, 0, 0}, {1, 0, 0}}, 0, kInfinity, {1}, kInfinity), 4.0, 1e-9);
 }
 
 }  // namespace

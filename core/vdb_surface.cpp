@@ -1,0 +1,484 @@
+#include "core/vdb_surface.h"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <stdexcept>
+
+#include "core/box.h"
+#include "core/trace.h"
+
+namespace boxwood {
+
+namespace {
+
+using namespace vdb_block;
+
+// Header: accuracy, the offset from the frame to block coordinates (voxels
+// from the block's origin), the leaf count, the block's origin in index space,
+// the hull of its surface cells in block coordinates (lo, hi).
+constexpr size_t kAccuracy = 0, kOffset = 1, kLeafCount = 4, kOrigin = 5, kHull = 8;
+// Bytes: the slot table (per slot 0, or 1 + the leaf's record), then the
+// records. A record: the surface-cell mask (512 bits), the 9³ samples
+// (floats), the hull of the surface cells in the leaf's cells (lo, hi: 6
+// bytes) and the leaf's slot.
+constexpr size_t kTableBytes = kVdbSlotCount * 2;
+constexpr size_t kMaskAt = 0, kSamplesAt = kVdbLeafCells / 8;
+constexpr size_t kHullAt = kSamplesAt + kVdbLeafValues * 4, kSlotAt = kHullAt + 6;
+constexpr size_t kRecordBytes = (kSlotAt + 2 + 7) / 8 * 8;
+constexpr size_t kRecordDoubles = kRecordBytes / 8;
+
+using Corners = std::array<double, 8>;  // index dx·4 + dy·2 + dz
+
+Corners corners(const unsigned char* samples, int x, int y, int z) {
+  Corners c;
+  for (int k = 0; k < 8; ++k)
+    c[static_cast<size_t>(k)] = static_cast<double>(
+        load<float>(samples + 4 * sample_index(x + (k >> 2), y + ((k >> 1) & 1), z + (k & 1))));
+  return c;
+}
+
+// The trilinear field at u ∈ [0,1]³ (cell coordinates) and its gradient.
+double field(const Corners& c, Vec3 u) {
+  double x0 = c[0] + (c[4] - c[0]) * u.x, x1 = c[1] + (c[5] - c[1]) * u.x;
+  double x2 = c[2] + (c[6] - c[2]) * u.x, x3 = c[3] + (c[7] - c[3]) * u.x;
+  double y0 = x0 + (x2 - x0) * u.y, y1 = x1 + (x3 - x1) * u.y;
+  return y0 + (y1 - y0) * u.z;
+}
+
+Vec3 gradient(const Corners& c, Vec3 u) {
+  auto bilerp = [](double a, double b, double cc, double d, double s, double t) {
+    return (a * (1 - t) + b * t) * (1 - s) + (cc * (1 - t) + d * t) * s;
+  };
+  double gx = bilerp(c[4] - c[0], c[5] - c[1], c[6] - c[2], c[7] - c[3], u.y, u.z);
+  double gy = bilerp(c[2] - c[0], c[3] - c[1], c[6] - c[4], c[7] - c[5], u.x, u.z);
+  double gz = bilerp(c[1] - c[0], c[3] - c[2], c[5] - c[4], c[7] - c[6], u.x, u.y);
+  return {gx, gy, gz};
+}
+
+Vec3 clamp01(Vec3 u) {
+  return {std::clamp(u.x, 0.0, 1.0), std::clamp(u.y, 0.0, 1.0), std::clamp(u.z, 0.0, 1.0)};
+}
+
+// Where, along axis `a` of the cell, the zero set of the trilinear field
+// lies: a slice x_a = s holds a zero iff the four edges along `a`, linear in
+// s, are not all of one sign (a bilinear slice has its extremes at its
+// corners). The hull of those s, as [lo, hi] ⊂ [0, 1].
+void zero_range(const Corners& c, int a, double* lo, double* hi) {
+  int stride = 4 >> a;                                    // corner index bit of axis a
+  double pos_lo = 0, pos_hi = 1, neg_lo = 0, neg_hi = 1;  // all > 0, all < 0
+  for (int k = 0; k < 8; ++k) {
+    if (k & stride) continue;
+    double v0 = c[static_cast<size_t>(k)], v1 = c[static_cast<size_t>(k + stride)];
+    // {s : v0 + (v1 - v0) s > 0} and {... < 0}, each a half-line or all/none.
+    auto keep = [&](double w0, double w1, double* l, double* h) {
+      if (w0 <= 0 && w1 <= 0) {
+        *l = 1, *h = 0;  // empty
+      } else if (w0 < 0 || w1 < 0) {
+        double r = w0 / (w0 - w1);
+        if (w1 > w0)
+          *l = std::max(*l, r);
+        else
+          *h = std::min(*h, r);
+      }
+    };
+    keep(v0, v1, &pos_lo, &pos_hi);
+    keep(-v0, -v1, &neg_lo, &neg_hi);
+  }
+  *lo = 0, *hi = 1;
+  for (int i = 0; i < 2; ++i) {  // skip the one-signed stretches at either end
+    if (pos_lo <= *lo && *lo < pos_hi) *lo = pos_hi;
+    if (neg_lo <= *lo && *lo < neg_hi) *lo = neg_hi;
+    if (pos_lo < *hi && *hi <= pos_hi) *hi = pos_lo;
+    if (neg_lo < *hi && *hi <= neg_hi) *hi = neg_lo;
+  }
+  if (!(*lo <= *hi)) *lo = 0, *hi = 1;  // degenerate (all zero): the whole cell
+  constexpr double kMargin = 1e-7;      // the roots' rounding
+  *lo = std::max(0.0, *lo - kMargin);
+  *hi = std::min(1.0, *hi + kMargin);
+}
+
+// The trilinear field along a line u0 + s·d through a cell: a cubic in s.
+struct Cubic {
+  double c0, c1, c2, c3;
+  double at(double s) const { return ((c3 * s + c2) * s + c1) * s + c0; }
+  double slope(double s) const { return (3 * c3 * s + 2 * c2) * s + c1; }
+};
+
+Cubic along(const Corners& c, Vec3 u, Vec3 d) {
+  // f = a + b·x + c·y + e·z + f·xy + g·yz + h·xz + k·xyz.
+  double a = c[0], b = c[4] - c[0], cy = c[2] - c[0], e = c[1] - c[0];
+  double f = c[6] - c[4] - c[2] + c[0], g = c[3] - c[2] - c[1] + c[0];
+  double h = c[5] - c[4] - c[1] + c[0];
+  double k = c[7] - c[6] - c[5] - c[3] + c[4] + c[2] + c[1] - c[0];
+  Cubic q;
+  q.c0 = a + b * u.x + cy * u.y + e * u.z + f * u.x * u.y + g * u.y * u.z + h * u.x * u.z +
+         k * u.x * u.y * u.z;
+  q.c1 = b * d.x + cy * d.y + e * d.z + f * (u.x * d.y + u.y * d.x) + g * (u.y * d.z + u.z * d.y) +
+         h * (u.x * d.z + u.z * d.x) + k * (u.x * u.y * d.z + u.x * u.z * d.y + u.y * u.z * d.x);
+  q.c2 = f * d.x * d.y + g * d.y * d.z + h * d.x * d.z +
+         k * (u.x * d.y * d.z + u.y * d.x * d.z + u.z * d.x * d.y);
+  q.c3 = k * d.x * d.y * d.z;
+  return q;
+}
+
+// A zero of f in [a, b], where f(a) has sign class `neg` (below zero or not)
+// and f(b) the other or is zero: Newton steps kept inside the bracket, else
+// bisection, until the bracket is within `tol`. Returns its far end.
+double refine_root(const Cubic& f, double a, double b, bool neg, double tol) {
+  double x = 0.5 * (a + b);
+  for (int i = 0; i < 100 && b - a > tol; ++i) {
+    double fx = f.at(x);
+    if (fx == 0) return x;
+    if ((fx < 0) == neg)
+      a = x;
+    else
+      b = x;
+    double dfx = f.slope(x);
+    double xn = dfx != 0 ? x - fx / dfx : a;
+    x = (xn > a && xn < b) ? xn : 0.5 * (a + b);
+    if (!(x > a && x < b)) break;
+  }
+  return b;
+}
+
+// The first zero of f in [0, sb]: the cubic's extremes split the span into
+// pieces where it is monotone, and the first piece whose ends differ in sign
+// (or touch zero) holds it.
+bool first_root(const Cubic& f, double sb, double tol, double* s) {
+  double pts[4];
+  int n = 0;
+  pts[n++] = 0;
+  double qa = 3 * f.c3, qb = 2 * f.c2, qc = f.c1;
+  double r[2];
+  int nr = 0;
+  if (qa != 0) {
+    double disc = qb * qb - 4 * qa * qc;
+    if (disc > 0) {
+      double q = -0.5 * (qb + std::copysign(std::sqrt(disc), qb));
+      r[nr++] = q / qa;
+      if (q != 0) r[nr++] = qc / q;
+    }
+  } else if (qb != 0) {
+    r[nr++] = -qc / qb;
+  }
+  if (nr == 2 && r[1] < r[0]) std::swap(r[0], r[1]);
+  for (int i = 0; i < nr; ++i)
+    if (r[i] > 0 && r[i] < sb) pts[n++] = r[i];
+  pts[n++] = sb;
+  double fa = f.at(0);
+  if (fa == 0) {
+    *s = 0;
+    return true;
+  }
+  for (int i = 1; i < n; ++i) {
+    double fb = f.at(pts[i]);
+    if ((fa < 0) != (fb < 0) || fb == 0) {
+      *s = fb == 0 ? pts[i] : refine_root(f, pts[i - 1], pts[i], fa < 0, tol);
+      return true;
+    }
+    fa = fb;
+  }
+  return false;
+}
+
+// One leaf's record, read in place.
+struct LeafView {
+  const unsigned char* rec;
+  int sx, sy, sz;  // its slot
+  bool surface(int cell) const {
+    return load<uint64_t>(rec + kMaskAt + 8 * static_cast<size_t>(cell >> 6)) >> (cell & 63) & 1;
+  }
+  const unsigned char* samples() const { return rec + kSamplesAt; }
+  Vec3 hull_lo() const {
+    return {static_cast<double>(sx * 8 + rec[kHullAt]),
+            static_cast<double>(sy * 8 + rec[kHullAt + 1]),
+            static_cast<double>(sz * 8 + rec[kHullAt + 2])};
+  }
+  Vec3 hull_hi() const {
+    return {static_cast<double>(sx * 8 + rec[kHullAt + 3]),
+            static_cast<double>(sy * 8 + rec[kHullAt + 4]),
+            static_cast<double>(sz * 8 + rec[kHullAt + 5])};
+  }
+};
+
+LeafView leaf_view(const Node& n, size_t leaf) {
+  const unsigned char* rec = bytes(n) + kTableBytes + leaf * kRecordBytes;
+  int slot = load<uint16_t>(rec + kSlotAt);
+  return {rec, slot / (kVdbBlockSlots * kVdbBlockSlots), slot / kVdbBlockSlots % kVdbBlockSlots,
+          slot % kVdbBlockSlots};
+}
+
+// Block coordinates of a point of the block's frame.
+Vec3 to_block(const Node& n, Vec3 p) {
+  return p + Vec3{n.params[kOffset], n.params[kOffset + 1], n.params[kOffset + 2]};
+}
+
+struct CellAt {
+  LeafView leaf;
+  int cx, cy, cz;
+  Vec3 origin;  // block coordinates of its sample (0, 0, 0)
+  Corners c;
+};
+
+CellAt cell_at(const Node& n, uint32_t part) {
+  LeafView l = leaf_view(n, part / kVdbLeafCells);
+  int cell = static_cast<int>(part % kVdbLeafCells);
+  int cx = cell / 64, cy = cell / 8 % 8, cz = cell % 8;
+  Vec3 o{static_cast<double>(l.sx * 8 + cx), static_cast<double>(l.sy * 8 + cy),
+         static_cast<double>(l.sz * 8 + cz)};
+  return {l, cx, cy, cz, o, corners(l.samples(), cx, cy, cz)};
+}
+
+Vec3 zero_hull_size(const Corners& c) {
+  Vec3 lo, hi;
+  for (int a = 0; a < 3; ++a) zero_range(c, a, &lo[a], &hi[a]);
+  return hi - lo;
+}
+
+}  // namespace
+
+Node make_voxel_block(std::array<int, 3> origin, Vec3 centre, Vec3 half, const Summary& summary,
+                      std::span<const VdbLeafSamples> leaves, VdbAccuracy accuracy,
+                      uint32_t material) {
+  Node out;
+  out.kind = NodeKind::Terminal;
+  out.terminal = TerminalKind::VoxelCells;
+  out.half = half;
+  out.summary = summary;
+  out.normal = summary.normal;
+  out.material = material;
+  // Which leaves hold surface, and where: their cells' mask and hull.
+  struct Surface {
+    std::array<uint64_t, 8> mask{};
+    int lo[3] = {8, 8, 8}, hi[3] = {0, 0, 0};
+    int slot = 0;
+  };
+  std::vector<Surface> surface(leaves.size());
+  size_t kept = 0;
+  for (size_t i = 0; i < leaves.size(); ++i) {
+    const VdbLeafSamples& l = leaves[i];
+    Surface& f = surface[i];
+    int s[3];
+    for (int a = 0; a < 3; ++a) {
+      int rel = l.origin[static_cast<size_t>(a)] - origin[static_cast<size_t>(a)];
+      if (rel < 0 || rel >= kVdbBlockDim || rel % kVdbLeafDim != 0)
+        throw std::invalid_argument("a leaf outside its voxel block");
+      s[a] = rel / kVdbLeafDim;
+    }
+    f.slot = slot_index(s[0], s[1], s[2]);
+    // A cell holds surface unless its 8 corners are all above zero or all
+    // below: per row of samples along z, bits of those above and below; a
+    // cell's four rows and their next bits say it.
+    uint16_t above[kVdbSamples][kVdbSamples], below[kVdbSamples][kVdbSamples];
+    for (int x = 0; x < kVdbSamples; ++x)
+      for (int y = 0; y < kVdbSamples; ++y) {
+        unsigned a = 0, b = 0;
+        const float* row = &l.values[static_cast<size_t>(sample_index(x, y, 0))];
+        for (int z = 0; z < kVdbSamples; ++z)
+          a |= unsigned{row[z] > 0} << z, b |= unsigned{row[z] < 0} << z;
+        above[x][y] = static_cast<uint16_t>(a), below[x][y] = static_cast<uint16_t>(b);
+      }
+    for (int x = 0; x < kVdbLeafDim; ++x)
+      for (int y = 0; y < kVdbLeafDim; ++y) {
+        unsigned a = above[x][y] & above[x + 1][y] & above[x][y + 1] & above[x + 1][y + 1];
+        unsigned b = below[x][y] & below[x + 1][y] & below[x][y + 1] & below[x + 1][y + 1];
+        unsigned cells = ~((a & a >> 1) | (b & b >> 1)) & 0xFFu;  // bit z: cell (x, y, z)
+        if (!cells) continue;
+        int first = cell_index(x, y, 0);
+        f.mask[static_cast<size_t>(first >> 6)] |= uint64_t{cells} << (first & 63);
+        f.lo[0] = std::min(f.lo[0], x), f.hi[0] = std::max(f.hi[0], x + 1);
+        f.lo[1] = std::min(f.lo[1], y), f.hi[1] = std::max(f.hi[1], y + 1);
+        f.lo[2] = std::min(f.lo[2], std::countr_zero(cells));
+        f.hi[2] = std::max(f.hi[2], 32 - std::countl_zero(cells));
+      }
+    if (f.lo[0] <= f.hi[0]) ++kept;
+  }
+  // The header and the table, then a record per leaf with surface.
+  out.params.reserve(kHeader + kTableBytes / 8 + kept * kRecordDoubles);
+  out.params.assign(kHeader + kTableBytes / 8, 0.0);
+  double* p = out.params.data();
+  p[kAccuracy] = static_cast<double>(accuracy);
+  for (int a = 0; a < 3; ++a) {
+    p[kOffset + static_cast<size_t>(a)] = centre[a] - origin[static_cast<size_t>(a)];
+    p[kOrigin + static_cast<size_t>(a)] = origin[static_cast<size_t>(a)];
+  }
+  std::array<uint16_t, kVdbSlotCount> table{};
+  alignas(8) unsigned char rec[kRecordBytes];
+  kept = 0;
+  Vec3 hull_lo{kVdbBlockDim, kVdbBlockDim, kVdbBlockDim}, hull_hi{0, 0, 0};
+  for (size_t i = 0; i < leaves.size(); ++i) {
+    const Surface& f = surface[i];
+    if (f.lo[0] > f.hi[0]) continue;  // no surface
+    if (table[static_cast<size_t>(f.slot)] != 0)
+      throw std::invalid_argument("two leaves in one slot of a voxel block");
+    table[static_cast<size_t>(f.slot)] = static_cast<uint16_t>(++kept);
+    std::memset(rec, 0, sizeof rec);
+    std::memcpy(rec + kMaskAt, f.mask.data(), 64);
+    std::memcpy(rec + kSamplesAt, leaves[i].values.data(), kVdbLeafValues * 4);
+    for (int a = 0; a < 3; ++a)
+      rec[kHullAt + static_cast<size_t>(a)] = static_cast<uint8_t>(f.lo[a]),
+                    rec[kHullAt + 3 + static_cast<size_t>(a)] = static_cast<uint8_t>(f.hi[a]);
+    store<uint16_t>(rec + kSlotAt, static_cast<uint16_t>(f.slot));
+    Vec3 at{static_cast<double>(f.slot / (kVdbBlockSlots * kVdbBlockSlots) * kVdbLeafDim),
+            static_cast<double>(f.slot / kVdbBlockSlots % kVdbBlockSlots * kVdbLeafDim),
+            static_cast<double>(f.slot % kVdbBlockSlots * kVdbLeafDim)};
+    hull_lo = vmin(hull_lo, at + Vec3{static_cast<double>(f.lo[0]), static_cast<double>(f.lo[1]),
+                                      static_cast<double>(f.lo[2])});
+    hull_hi = vmax(hull_hi, at + Vec3{static_cast<double>(f.hi[0]), static_cast<double>(f.hi[1]),
+                                      static_cast<double>(f.hi[2])});
+    const auto* words = reinterpret_cast<const double*>(rec);
+    out.params.insert(out.params.end(), words, words + kRecordDoubles);
+  }
+  out.params[kLeafCount] = static_cast<double>(kept);
+  for (int a = 0; a < 3; ++a)
+    out.params[kHull + static_cast<size_t>(a)] = hull_lo[a],
+                       out.params[kHull + 3 + static_cast<size_t>(a)] = hull_hi[a];
+  std::memcpy(bytes(out), table.data(), kTableBytes);
+  return out;
+}
+
+std::string check_voxel_block(const Node& n) {
+  if (n.params.size() < kHeader + kTableBytes / 8) return "a voxel block without its table";
+  const double* p = n.params.data();
+  double count = p[kLeafCount];
+  if (!(count >= 0 && count <= kVdbSlotCount) || count != std::floor(count) ||
+      n.params.size() != kHeader + kTableBytes / 8 + static_cast<size_t>(count) * kRecordDoubles)
+    return "a voxel block whose size does not match its leaf count";
+  if (p[kAccuracy] != 0 && p[kAccuracy] != 1) return "a voxel block of an unknown accuracy";
+  for (size_t a = 0; a < 3; ++a)
+    if (count > 0 &&
+        !(p[kHull + a] >= 0 && p[kHull + a] < p[kHull + 3 + a] && p[kHull + 3 + a] <= kVdbBlockDim))
+      return "a voxel block with a bad hull";
+  for (size_t a = 0; a < 3; ++a)
+    if (!std::isfinite(p[kOffset + a])) return "a voxel block whose offset is not finite";
+  const unsigned char* b = bytes(n);
+  auto leaves = static_cast<size_t>(count);
+  for (size_t i = 0; i < leaves; ++i) {
+    const unsigned char* rec = b + kTableBytes + i * kRecordBytes;
+    uint16_t slot = load<uint16_t>(rec + kSlotAt);
+    if (slot >= kVdbSlotCount || load<uint16_t>(b + 2 * size_t{slot}) != i + 1)
+      return "a voxel block whose table and leaves disagree";
+    for (int a = 0; a < 3; ++a)
+      if (rec[kHullAt + a] >= rec[kHullAt + 3 + a] || rec[kHullAt + 3 + a] > kVdbLeafDim)
+        return "a voxel block leaf with a bad hull";
+  }
+  for (size_t s = 0; s < kVdbSlotCount; ++s)
+    if (load<uint16_t>(b + 2 * s) > leaves) return "a voxel block whose table and leaves disagree";
+  return "";
+}
+
+size_t voxel_block_leaves(const Node& n) {
+  return static_cast<size_t>(n.params[kLeafCount]);
+}
+
+std::vector<VdbCell> voxel_block_cells(const Node& n) {
+  std::vector<VdbCell> out;
+  Vec3 offset{n.params[kOffset], n.params[kOffset + 1], n.params[kOffset + 2]};
+  for (size_t leaf = 0; leaf < voxel_block_leaves(n); ++leaf) {
+    LeafView l = leaf_view(n, leaf);
+    for (int cell = 0; cell < kVdbLeafCells; ++cell) {
+      if (!l.surface(cell)) continue;
+      CellAt at = cell_at(n, static_cast<uint32_t>(leaf * kVdbLeafCells + cell));
+      VdbCell c;
+      c.part = static_cast<uint32_t>(leaf * kVdbLeafCells + cell);
+      c.lo = at.origin - offset;
+      c.hi = c.lo + Vec3{1, 1, 1};
+      for (int a = 0; a < 3; ++a) zero_range(at.c, a, &c.zero_lo[a], &c.zero_hi[a]);
+      c.zero_lo += c.lo, c.zero_hi += c.lo;
+      c.corners = at.c;
+      out.push_back(c);
+    }
+  }
+  return out;
+}
+
+bool intersect_voxel_block(const Node& n, const Ray& r, double tmin, double tmax, uint64_t path,
+                           uint64_t exclude, double* t_hit, uint32_t* part) {
+  if (n.params[kLeafCount] == 0) return false;
+  const double* h = n.params.data() + kHull;
+  Vec3 qv = to_block(n, r.o);
+  const SlabRay slab(Ray{qv, r.d});
+  // Only the hull of the block's surface cells: the rest of its box is empty.
+  Interval box;
+  if (!slab_test({h[0], h[1], h[2]}, {h[3], h[4], h[5]}, slab, tmin, tmax, &box)) return false;
+  bool refined = n.params[kAccuracy] == 1;
+  const double q[3] = {qv.x, qv.y, qv.z}, d[3] = {r.d.x, r.d.y, r.d.z};
+  double inv[3], qs[3], ds[3], invs[3];
+  for (int a = 0; a < 3; ++a) {
+    inv[a] = d[a] != 0 ? 1 / d[a] : INFINITY;
+    qs[a] = q[a] / kVdbLeafDim, ds[a] = d[a] / kVdbLeafDim, invs[a] = inv[a] * kVdbLeafDim;
+  }
+  const unsigned char* table = bytes(n);
+  double best = tmax;
+  bool found = false;
+  // A hit in a cell lies within the cell's stretch of the ray, so cells met in
+  // order give their hits in order: the first is the nearest.
+  vdb_block::walk_cells(
+      qs, ds, invs, box.t0, box.t1, kVdbBlockSlots,
+      [&](int sx, int sy, int sz, double t0, double t1) {
+        uint16_t e = load<uint16_t>(table + 2 * static_cast<size_t>(slot_index(sx, sy, sz)));
+        if (e == 0) return true;
+        LeafView leaf = leaf_view(n, e - 1u);
+        Interval iv;
+        if (!slab_test(leaf.hull_lo(), leaf.hull_hi(), slab, t0, t1, &iv)) return true;
+        const double oc[3] = {q[0] - sx * 8, q[1] - sy * 8, q[2] - sz * 8};
+        vdb_block::walk_cells(
+            oc, d, inv, iv.t0, iv.t1, kVdbLeafDim,
+            [&](int cx, int cy, int cz, double c0, double c1) {
+              int cell = cell_index(cx, cy, cz);
+              if (!leaf.surface(cell)) return true;
+              Corners c = corners(leaf.samples(), cx, cy, cz);
+              Vec3 org{static_cast<double>(sx * 8 + cx), static_cast<double>(sy * 8 + cy),
+                       static_cast<double>(sz * 8 + cz)};
+              double th;
+              if (refined) {
+                double ta = std::max(c0, tmin), tb = std::min(c1, best);
+                if (!(ta <= tb)) return true;
+                Vec3 u = qv + r.d * ta - org;
+                double s;
+                double tol = (std::fabs(ta) + (tb - ta)) * 1e-15;
+                if (!first_root(along(c, u, r.d), tb - ta, tol, &s)) return true;
+                th = ta + s;
+              } else {
+                // The middle of the chord through the hull of the cell's zero set,
+                // taken when the field changes sign at its ends or middle; a ray that
+                // starts inside the hull leaves without a hit.
+                Vec3 lo, hi;
+                for (int a = 0; a < 3; ++a) zero_range(c, a, &lo[a], &hi[a]);
+                Interval chord;
+                if (!slab_test(org + lo, org + hi, slab, -kInfinity, kInfinity, &chord))
+                  return true;
+                double mid = (chord.t0 + chord.t1) / 2;
+                if (chord.t0 < tmin || mid > best) return true;
+                auto f = [&](double s) { return field(c, clamp01(qv + r.d * s - org)); };
+                auto crosses = [](double fa, double fb) {
+                  return (fa < 0) != (fb < 0) || fa == 0 || fb == 0;
+                };
+                double f0 = f(chord.t0), fm = f(mid), f1 = f(chord.t1);
+                if (!crosses(f0, fm) && !crosses(fm, f1)) return true;
+                th = mid;
+              }
+              uint32_t id = (e - 1u) * kVdbLeafCells + static_cast<uint32_t>(cell);
+              if (exclude != 0 && extend_path(path, id) == exclude) return true;
+              best = th, *part = id, found = true;
+              return false;
+            });
+        return !found;
+      });
+  if (found) *t_hit = best;
+  return found;
+}
+
+Vec3 voxel_block_normal(const Node& n, uint32_t part, Vec3 p) {
+  CellAt at = cell_at(n, part);
+  bool refined = n.params[kAccuracy] == 1;
+  Vec3 g = gradient(at.c, refined ? clamp01(to_block(n, p) - at.origin) : Vec3{0.5, 0.5, 0.5});
+  return length(g) > 0 ? normalize(g) : n.normal;
+}
+
+double voxel_cell_diagonal(const Node& n, uint32_t part) {
+  return length(zero_hull_size(cell_at(n, part).c));
+}
+
+}  // namespace boxwood
