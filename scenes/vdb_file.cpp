@@ -649,7 +649,10 @@ std::shared_ptr<const VdbGrid> VdbGrid::read(std::shared_ptr<const VdbBytes> byt
     g->value_type_ = type.substr(prefix.size(), type.size() - prefix.size() - config.size());
   }
   g->is_double_ = g->value_type_ == "double";
-  if (g->value_type_ != "float" && g->value_type_ != "double") return g;  // the caller refuses it
+  if (g->value_type_ != "float" && g->value_type_ != "double") {
+    g->value_type_ = printable(g->value_type_);  // it goes into messages
+    return g;                                    // the caller refuses it (nothing more is read)
+  }
 
   Cursor c(b, d.grid_pos, d.block_pos ? d.block_pos : b.size(), where);
   g->compression_ = c.get<uint32_t>("the grid's compression");
@@ -795,6 +798,10 @@ std::shared_ptr<const VdbGrid> VdbGrid::read(std::shared_ptr<const VdbBytes> byt
 Affine VdbGrid::index_to_world() const {
   Affine a;
   const std::vector<double>& m = map_;
+  // A grid of a value type other than float or double is not read past its
+  // type, transform included.
+  if (m.empty())
+    fail(where_ + ": the grid's transform was not read (value type '" + value_type_ + "')");
   if (map_type_ == "AffineMap" || map_type_ == "UnitaryMap") {
     // OpenVDB multiplies row vectors (p·M); ours are columns.
     for (int r = 0; r < 3; ++r) {

@@ -105,8 +105,8 @@ class VdbGrid {
   const std::string& value_type() const { return value_type_; }  // "float", "double", ...
   const VdbTree& tree() const { return tree_; }
   const VdbBytes& bytes() const { return *bytes_; }
-  // Index space → world; throws VdbFileError when the map is not affine or
-  // is singular.
+  // Index space → world; throws VdbFileError when the map is not affine, is
+  // singular, or was not read (a value type other than float or double).
   Affine index_to_world() const;
 
   // Leaf i's 512 values, x slowest, as floats. Throws VdbFileError for a
