@@ -22,13 +22,14 @@ THREADS=${THREADS:-1 2}
 SIZE=${SIZE:-1024}
 FOG=${FOG-1}
 FOG_STEPS=${FOG_STEPS:-0.5 1 2 4}
-FOG_REFERENCE_STEP=${FOG_REFERENCE_STEP:-0.125}
+FOG_REFERENCE_STEP=${FOG_REFERENCE_STEP:-0.25}
 FOG_STEP=${FOG_STEP:-2}  # the step raced against vdb_render
 WORK=${WORK:-$(mktemp -d)}
 mkdir -p "$WORK"
 for tool in vdb_tool vdb_render oiiotool python3 /usr/bin/time; do
   command -v $tool >/dev/null || { echo "run_vdb_race: $tool is missing (bash tools/setup.sh)" >&2; exit 1; }
 done
+shown=${BOXWOOD#"$PWD"/}  # as the commands are printed
 eye=3,-4,2.5
 view=(--eye "$eye" --look 0,0,0 --fov 40)
 vr_view=(-translate "$eye" -lookat 0,0,0 -up 0,0,1 -fov 40 -camera perspective)
@@ -107,7 +108,7 @@ echo "\`-shader matte\`. Ratio = vdb_render / Boxwood (above 1: Boxwood is faste
 echo "memory by \`/usr/bin/time -f %M\`."
 echo
 echo '```sh'
-echo "$BOXWOOD render GRID.json -o bw.png --size ${SIZE}x${SIZE} ${view[*]} --threads T --stats bw.json"
+echo "$shown render GRID.json -o bw.png --size ${SIZE}x${SIZE} ${view[*]} --threads T --stats bw.json"
 echo "vdb_render GRID_ls.vdb vr.png -res ${SIZE}x${SIZE} ${vr_view[*]} -shader matte -samples 1 -cpus T -v"
 echo '```'
 echo
@@ -151,14 +152,14 @@ fog_scene() {  # step
  "definitions": {"f": {"type": "vdb", "file": "$WORK/sphere_fog.vdb", "fog": true, "material": "smoke"}},
  "root": [{"ref": "f"}], "ambient": [0, 0, 0], "background": [0, 0, 0],
  "lights": [{"type": "directional", "direction": [-0.6, 0.3, -0.75]}],
- "effects": {"volume_step": $1, "volume_cutoff": 0.005}}
+ "effects": {"shadows": true, "volume_step": $1, "volume_cutoff": 0.005}}
 EOF
 }
 for s in $FOG_REFERENCE_STEP $FOG_STEPS; do fog_scene "$s" >"$WORK/fog_$s.json"; done
 echo "### Fog sphere against vdb_render (${SIZE}×${SIZE}, one directional light, best of $REPEATS alternating)"
 echo
 echo '```sh'
-echo "$BOXWOOD render fog_STEP.json -o bw.png --size ${SIZE}x${SIZE} ${view[*]} --threads T --stats bw.json"
+echo "$shown render fog_STEP.json -o bw.png --size ${SIZE}x${SIZE} ${view[*]} --threads T --stats bw.json"
 echo "vdb_render sphere_fog.vdb vr.png -res ${SIZE}x${SIZE} ${vr_view[*]} -light 0.6,-0.3,0.75,1,1,1 -scatter 0.06,0.06,0.06 -absorb 0.012,0.012,0.012 -gain 0.2 -step 1 -shadowstep 3 -cutoff 0.005 -cpus T -v"
 echo '```'
 echo
@@ -198,25 +199,13 @@ echo "|---:|---:|---:|---:|"
 for s in $FOG_STEPS; do
   "$BOXWOOD" render "$WORK/fog_$s.json" -o "$WORK/fog_s.exr" --size "${SIZE}x${SIZE}" "${view[@]}" \
     --threads 1 --stats "$WORK/s.json" >/dev/null
-  oiiotool "$WORK/fog_ref.exr" -ch R,G,B -d float -o "$WORK/ref.pfm"
-  oiiotool "$WORK/fog_s.exr" -ch R,G,B -d float -o "$WORK/s.pfm"
-  err=$(python3 - "$WORK/ref.pfm" "$WORK/s.pfm" <<'EOF'
-import array, sys
-def pfm(path):
-    data = open(path, 'rb').read()
-    lines, pos = [], 0
-    while len(lines) < 3:
-        end = data.index(b'\n', pos)
-        lines.append(data[pos:end]); pos = end + 1
-    v = array.array('f', data[pos:])
-    if float(lines[2]) > 0: v.byteswap()
-    return v
-a, b = pfm(sys.argv[1]), pfm(sys.argv[2])
-rng = (max(a) - min(a)) or 1.0
-d = [abs(x - y) / rng * 100 for x, y in zip(a, b)]
-print(f"{sum(d) / len(d):.3f} % | {max(d):.2f} %")
-EOF
-)
-  echo "| $s | $(bw_trace_s "$WORK/s.json") | $err |"
+  # oiiotool's mean and max absolute error over R, G, B, over the reference's range.
+  diff=$(oiiotool "$WORK/fog_ref.exr" -ch R,G,B "$WORK/fog_s.exr" -ch R,G,B --diff 2>&1 || true)
+  hi=$(oiiotool --stats "$WORK/fog_ref.exr" -ch R,G,B 2>&1 | sed -n 's/.*Stats Max: *\([0-9.e+-]*\).*/\1/p' | head -1)
+  lo=$(oiiotool --stats "$WORK/fog_ref.exr" -ch R,G,B 2>&1 | sed -n 's/.*Stats Min: *\([0-9.e+-]*\).*/\1/p' | head -1)
+  mean=$(sed -n 's/.*Mean error = *\([0-9.e+-]*\).*/\1/p' <<<"$diff")
+  max=$(sed -n 's/.*Max error *= *\([0-9.e+-]*\).*/\1/p' <<<"$diff")
+  err=$(python3 -c "r = ($hi - $lo) or 1; print(f'{100 * ${mean:-0} / r:.3f} % | {100 * ${max:-0} / r:.2f} %')")
+  echo "| $s | $(python3 -c "print(f'{$(bw_trace_s "$WORK/s.json"):.3f}')") | $err |"
 done
 echo

@@ -67,6 +67,21 @@ inline void store(unsigned char* p, T v) {
   std::memcpy(p, &v, sizeof v);
 }
 
+// A block's terminal before its parameters: of kind `kind` (VoxelCells or
+// FogBrick), box `half`, summary `summary` (the deferred node's, so a
+// parent's copy of them stays true).
+inline Node block_terminal(TerminalKind kind, Vec3 half, const Summary& summary,
+                           uint32_t material) {
+  Node out;
+  out.kind = NodeKind::Terminal;
+  out.terminal = kind;
+  out.half = half;
+  out.summary = summary;
+  out.normal = summary.normal;
+  out.material = material;
+  return out;
+}
+
 // Slot and cell numbering: x·n² + y·n + z.
 inline int slot_index(int x, int y, int z) {
   return (x * kVdbBlockSlots + y) * kVdbBlockSlots + z;

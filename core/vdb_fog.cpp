@@ -205,13 +205,7 @@ Node make_fog_block(std::array<int, 3> origin, Vec3 centre, Vec3 half, const Sum
     kept.push_back(k);
     table[static_cast<size_t>(k.slot)] = static_cast<uint16_t>(kept.size());
   }
-  Node out;
-  out.kind = NodeKind::Terminal;
-  out.terminal = TerminalKind::FogBrick;
-  out.half = half;
-  out.summary = summary;
-  out.normal = summary.normal;
-  out.material = material;
+  Node out = block_terminal(TerminalKind::FogBrick, half, summary, material);
   out.params.assign(
       kHeader + (kTableBytes + tile_bytes(values.size())) / 8 + kept.size() * (kRecordBytes / 8),
       0.0);
@@ -234,13 +228,7 @@ Node make_fog_block(std::array<int, 3> origin, Vec3 centre, Vec3 half, const Sum
 }
 
 Node make_uniform_fog(Vec3 half, const Summary& summary, float density, uint32_t material) {
-  Node out;
-  out.kind = NodeKind::Terminal;
-  out.terminal = TerminalKind::FogBrick;
-  out.half = half;
-  out.summary = summary;
-  out.normal = summary.normal;
-  out.material = material;
+  Node out = block_terminal(TerminalKind::FogBrick, half, summary, material);
   out.params.assign(kHeader, 0.0);
   out.params[kKind] = kUniformBlock;
   out.params[kDensity] = std::max(density, 0.0f);

@@ -241,13 +241,7 @@ Vec3 zero_hull_size(const Corners& c) {
 Node make_voxel_block(std::array<int, 3> origin, Vec3 centre, Vec3 half, const Summary& summary,
                       std::span<const VdbLeafSamples> leaves, VdbAccuracy accuracy,
                       uint32_t material) {
-  Node out;
-  out.kind = NodeKind::Terminal;
-  out.terminal = TerminalKind::VoxelCells;
-  out.half = half;
-  out.summary = summary;
-  out.normal = summary.normal;
-  out.material = material;
+  Node out = block_terminal(TerminalKind::VoxelCells, half, summary, material);
   // Which leaves hold surface, and where: their cells' mask and hull.
   struct Surface {
     std::array<uint64_t, 8> mask{};

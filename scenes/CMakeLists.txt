@@ -30,7 +30,7 @@ target_link_libraries(boxwood_scenes PRIVATE tinyobjloader::tinyobjloader_double
 pkg_check_modules(BLOSC REQUIRED IMPORTED_TARGET blosc)
 find_package(ZLIB REQUIRED)
 target_sources(boxwood_scenes PRIVATE vdb_file.cpp vdb_mirror.cpp vdb_module.cpp)
-target_link_libraries(boxwood_scenes PRIVATE PkgConfig::BLOSC ZLIB::ZLIB ${CMAKE_DL_LIBS})
+target_link_libraries(boxwood_scenes PRIVATE PkgConfig::BLOSC ZLIB::ZLIB)
 add_library(boxwood_openvdb MODULE vdb_import.cpp)
 boxwood_target(boxwood_openvdb)
 target_link_libraries(boxwood_openvdb PRIVATE OpenVDB::openvdb)
