@@ -1,6 +1,6 @@
 # The few pieces every room uses: hashes, paths and list splitting, files that
 # appear atomically, optional modules loaded on first use. Knows nothing of
 # the renderer.
-add_library(boxwood_base paths.cpp atomic_file.cpp module.cpp)
+add_library(boxwood_base paths.cpp atomic_file.cpp module.cpp prefault.cpp)
 boxwood_target(boxwood_base)
 target_link_libraries(boxwood_base PRIVATE ${CMAKE_DL_LIBS})

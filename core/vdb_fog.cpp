@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "base/prefault.h"
 #include "core/box.h"
 
 namespace boxwood {
@@ -206,9 +207,11 @@ Node make_fog_block(std::array<int, 3> origin, Vec3 centre, Vec3 half, const Sum
     table[static_cast<size_t>(k.slot)] = static_cast<uint16_t>(kept.size());
   }
   Node out = block_terminal(TerminalKind::FogBrick, half, summary, material);
-  out.params.assign(
-      kHeader + (kTableBytes + tile_bytes(values.size())) / 8 + kept.size() * (kRecordBytes / 8),
-      0.0);
+  size_t size =
+      kHeader + (kTableBytes + tile_bytes(values.size())) / 8 + kept.size() * (kRecordBytes / 8);
+  out.params.reserve(size);
+  prefault(out.params.data(), size * sizeof(double));
+  out.params.assign(size, 0.0);
   double* p = out.params.data();
   p[kKind] = kTableBlock;
   for (size_t a = 0; a < 3; ++a) p[kOffset + a] = centre[static_cast<int>(a)] - origin[a];

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "base/prefault.h"
 #include "core/box.h"
 #include "core/trace.h"
 
@@ -290,6 +291,7 @@ Node make_voxel_block(std::array<int, 3> origin, Vec3 centre, Vec3 half, const S
   }
   // The header and the table, then a record per leaf with surface.
   out.params.reserve(kHeader + kTableBytes / 8 + kept * kRecordDoubles);
+  prefault(out.params.data(), out.params.capacity() * sizeof(double));
   out.params.assign(kHeader + kTableBytes / 8, 0.0);
   double* p = out.params.data();
   p[kAccuracy] = static_cast<double>(accuracy);
