@@ -1,8 +1,11 @@
 // boxwood serve: the tile service, the viewer and the structure editor.
 #include <pthread.h>
 #include <signal.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -20,9 +23,14 @@ namespace boxwood {
 
 namespace {
 
+bool valid_replica_char(char c) {
+  return std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == ':' ||
+         c == '-';
+}
+
 struct ServeArgs {
   std::vector<std::string> sources;
-  std::string host = "127.0.0.1", token_file;
+  std::string host = "127.0.0.1", token_file, replica;
   int port = 8080;
   double cache_mb = 0, tile_cache_mb = 64;  // as given; in bytes in options
   ServeOptions options;
@@ -43,8 +51,21 @@ std::string read_token(const std::string& path) {
   return token;
 }
 
+// This machine's name, as a header value may hold it.
+std::string host_name() {
+  char h[256] = {};
+  if (::gethostname(h, sizeof h - 1) != 0) return "host";
+  std::string name = h;
+  for (char& c : name)
+    if (!valid_replica_char(c)) c = '-';
+  return name.empty() ? "host" : name;
+}
+
 void check(ServeArgs& a) {
   ServeLimits& l = a.options.limits;
+  const std::string& r = a.replica;
+  if (r.size() > 64 || !std::all_of(r.begin(), r.end(), valid_replica_char))
+    throw std::invalid_argument("--replica must be at most 64 of A-Z a-z 0-9 . _ : -");
   a.options.cache.budget_bytes = megabytes("--cache-mb", a.cache_mb);
   l.tile_cache_bytes = megabytes("--tile-cache-mb", a.tile_cache_mb);
   if (a.port < 0 || a.port > 65535) throw std::invalid_argument("--port must be from 0 to 65535");
@@ -86,6 +107,7 @@ int run_serve(ServeArgs a) {
                          : (server.bind_to_port(a.host, a.port) ? a.port : -1);
   if (port < 0)
     throw std::runtime_error("cannot listen on " + a.host + ":" + std::to_string(a.port));
+  name_replica(server, a.replica.empty() ? host_name() + ":" + std::to_string(port) : a.replica);
 
   std::atomic<bool> finished{false};
   std::thread stopper([&] {
@@ -141,6 +163,9 @@ Command add_serve_command(CLI::App& app) {
       ->capture_default_str();
   c->add_option("--lod", a->options.tile_lod_px, "Resolution clipping of tiles, pixels (0: exact)")
       ->capture_default_str();
+  c->add_option("--replica", a->replica,
+                "This server's name in the X-Boxwood-Replica header of every answer (default: "
+                "HOSTNAME:PORT)");
   c->add_option("--leaflet-dir", a->options.leaflet_dir, "Where libjs-leaflet's files are")
       ->capture_default_str();
   c->add_option("--chartjs-dir", a->options.chartjs_dir, "Where libjs-chart.js's files are")
