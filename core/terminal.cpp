@@ -6,7 +6,7 @@
 
 #include "core/trace.h"
 #include "core/vdb_fog.h"
-#include "core/vdb_leaf.h"
+#include "core/vdb_surface.h"
 
 namespace boxwood {
 
@@ -17,9 +17,9 @@ const char* terminal_kind_name(TerminalKind k) {
     case TerminalKind::NormalPlane:
       return "normal plane";
     case TerminalKind::VoxelCells:
-      return "voxel cells";
+      return "voxel block";
     case TerminalKind::FogBrick:
-      return "fog brick";
+      return "fog block";
     case TerminalKind::FaceArray:
       return "face array";
   }
@@ -38,9 +38,9 @@ std::string check_terminal(const Node& n) {
                " numbers, not " + std::to_string(kNormalPlaneParams);
       return "";
     case TerminalKind::VoxelCells:
-      return check_voxel_cells(n);
+      return check_voxel_block(n);
     case TerminalKind::FogBrick:
-      return check_fog_brick(n);
+      return check_fog_block(n);
     case TerminalKind::FaceArray:
       if (!n.params.empty() || !n.bounds.empty())
         return "a face array with parameters or bounds of its own";
@@ -57,7 +57,7 @@ bool intersect_terminal(const Node& n, const Ray& r, double tmin, double tmax, u
     case TerminalKind::NormalPlane:
       return path != exclude && intersect_terminal(n, r, tmin, tmax, &hit->t);
     case TerminalKind::VoxelCells:
-      return intersect_voxel_leaf(n, r, tmin, tmax, path, exclude, &hit->t, &hit->part);
+      return intersect_voxel_block(n, r, tmin, tmax, path, exclude, &hit->t, &hit->part);
     case TerminalKind::FogBrick:
       return false;
     case TerminalKind::FaceArray:
@@ -75,7 +75,7 @@ double intersect_part(const Node& n, const Ray& r, double tmin, double tmax, uin
     case TerminalKind::VoxelCells: {
       // A cell is taken where the ray meets it first of the leaf's cells.
       uint32_t cell;
-      bool hit = intersect_voxel_leaf(n, r, tmin, tmax, 0, 0, &t, &cell);
+      bool hit = intersect_voxel_block(n, r, tmin, tmax, 0, 0, &t, &cell);
       return hit && cell == part ? t : kInfinity;
     }
     case TerminalKind::FogBrick:
@@ -239,7 +239,7 @@ TerminalSurface terminal_surface(const Node& n, const Ray& r, const TerminalHit&
       return {normal_plane_at(n.params.data(), flat_axis(n.half), r.at(hit.t), n.normal),
               box_normal(n), 0, path, n.material};
     case TerminalKind::VoxelCells: {
-      Vec3 g = voxel_leaf_normal(n, hit.part, r.at(hit.t));
+      Vec3 g = voxel_block_normal(n, hit.part, r.at(hit.t));
       return {g, g, voxel_cell_diagonal(n, hit.part) / length(r.d), extend_path(path, hit.part),
               n.material};
     }

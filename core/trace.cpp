@@ -6,6 +6,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "core/expander.h"
 #include "core/vdb_fog.h"
 
 namespace boxwood {
@@ -98,8 +99,9 @@ struct Tracer::AnySearch {
   double tmin, tmax;
   Footprint fp;  // only its tolerance: shadows are not clipped
   uint64_t exclude;
+  double cutoff;  // done once no more than this is left (0 without media)
   double transmit = 1;
-  bool done() const { return transmit == 0.0; }
+  bool done() const { return transmit <= cutoff; }
 };
 
 bool Tracer::enter_root(RayType type, const Ray& world, double tmin, double tmax, Ray* local,
@@ -125,7 +127,7 @@ Hit Tracer::nearest(RayType type, const Ray& world, double tmin, double tmax, co
 
 double Tracer::transmittance(RayType type, const Ray& world, double tmin, double tmax,
                              const Footprint& fp, uint64_t exclude) {
-  AnySearch s{type, tmin, tmax, fp, exclude};
+  AnySearch s{type, tmin, tmax, fp, exclude, volume_cutoff_};
   Ray r;
   NodePtr root;
   if (enter_root(type, world, tmin, tmax, &r, &root)) any_below(s, *root, r, root_frame(), 0);
@@ -184,7 +186,8 @@ Tracer::Reached Tracer::reach_child(const Node& node, const Candidate& c, double
     *child = &node.inline_children[c.edge];
   }
   if ((*child)->kind != NodeKind::Deferred) return Reached::Node;
-  if (tol_px > 0 && size < tol_px * footprint) return Reached::PointBox;
+  if (tol_px > 0 && size < tol_px * footprint && !expander((*child)->expander).loads_only())
+    return Reached::PointBox;
   *hold = scene_.nodes->expand(id, **child);
   *child = hold->get();
   return Reached::Node;
@@ -241,7 +244,7 @@ void Tracer::nearest_below(NearestSearch& s, const Node& node, const Ray& r, con
       // are recorded (the shader drops those behind the final one).
       double ext = extinction(node);
       if (!s.volume || ext <= 0) return;
-      march_fog(node, r, s.tmin, s.tmax, [&](double t, double dl) {
+      march_fog(node, r, s.tmin, s.tmax, {volume_step_}, [&](double t, double dl) {
         s.volume->push_back({t, ext * dl, node.material});
       });
       return;
@@ -293,9 +296,10 @@ void Tracer::any_below(AnySearch& s, const Node& node, const Ray& r, const Frame
     if (node.terminal == TerminalKind::FogBrick) {
       double ext = extinction(node);
       if (!volumes_ || ext <= 0) return;
-      double optical_depth = 0;
-      march_fog(node, r, s.tmin, s.tmax, [&](double, double dl) { optical_depth += ext * dl; });
-      s.transmit *= std::exp(-optical_depth);
+      // The depth that leaves the light under the cutoff is enough.
+      double enough = s.cutoff > 0 ? std::log(s.transmit / s.cutoff) / ext : kInfinity;
+      double od = fog_depth(node, r, s.tmin, s.tmax, {volume_step_}, enough);
+      s.transmit *= std::exp(-ext * od);
       return;
     }
     attenuate_through(node, r, s.tmin, s.tmax, f.path, s.exclude, scene_.materials, &s.transmit);

@@ -11,7 +11,9 @@ namespace boxwood {
 // 3: terminal records name their kind (box, normal plane, voxel cells, fog).
 // 4: face arrays (a mesh leaf's faces in one terminal record, no node per
 //    face); an edge's map may be the identity, written as nothing.
-constexpr int kStoreFormatVersion = 4;
+// 5: VDB grids as blocks (a level-1 node's leaves in one terminal, walked by
+//    a DDA) and the effects' volume step and cutoff.
+constexpr int kStoreFormatVersion = 5;
 constexpr const char* kStoreFormatName = "boxwood-store";
 constexpr uint32_t kStoreApplicationId = 0x426F7877;  // "Boxw"
 constexpr uint32_t kClusterMagic = 0x4C435842;        // "BXCL" little-endian
