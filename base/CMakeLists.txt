@@ -1,4 +1,4 @@
 # The few pieces every room uses: hashes, paths and list splitting, files that
 # appear atomically. Knows nothing of the renderer.
-add_library(boxwood_base paths.cpp atomic_file.cpp)
+add_library(boxwood_base paths.cpp atomic_file.cpp read_file.cpp)
 boxwood_target(boxwood_base)

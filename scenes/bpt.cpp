@@ -2,10 +2,11 @@
 
 #include <charconv>
 #include <cmath>
-#include <fstream>
 #include <sstream>
 
+#include "base/read_file.h"
 #include "scenes/scene_json.h"
+#include "scenes/scene_limits.h"
 
 namespace boxwood {
 
@@ -67,10 +68,14 @@ class LineReader {
 std::vector<BezierPatch> parse_bpt(const std::string& text, const std::string& origin) {
   LineReader r(text, origin);
   double count = r.numbers(1, "the number of patches")[0];
-  if (count < 1 || count > 1e7 || count != std::floor(count))
-    r.fail("the number of patches must be a whole number from 1 to 10^7");
-  std::vector<BezierPatch> patches(static_cast<size_t>(count));
-  for (BezierPatch& b : patches) {
+  if (count < 1 || count > limits::kPatches || count != std::floor(count))
+    r.fail("the number of patches must be a whole number from 1 to " +
+           std::to_string(limits::kPatches) + " (the limit; see Limits in scenes/README.md)");
+  // Grown as patches are read, not sized by the count: a short file claiming
+  // a million patches fails at its end without a large allocation first.
+  std::vector<BezierPatch> patches;
+  for (size_t i = 0; i < static_cast<size_t>(count); ++i) {
+    BezierPatch& b = patches.emplace_back();
     auto deg = r.numbers(2, "the degrees \"3 3\"");
     if (deg[0] != 3 || deg[1] != 3) r.fail("only bicubic patches (\"3 3\") are supported");
     for (Vec3& p : b.p) {
@@ -83,11 +88,13 @@ std::vector<BezierPatch> parse_bpt(const std::string& text, const std::string& o
 }
 
 std::vector<BezierPatch> read_bpt_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw SceneError(path + ": cannot open the patch file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_bpt(ss.str(), path);
+  try {
+    return parse_bpt(read_regular_file(path, limits::kImportFileBytes, "the patch file"), path);
+  } catch (const SceneError&) {
+    throw;
+  } catch (const std::runtime_error& e) {
+    throw SceneError(e.what());
+  }
 }
 
 }  // namespace boxwood

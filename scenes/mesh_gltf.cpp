@@ -2,13 +2,186 @@
 
 #include <tiny_gltf.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <fstream>
+#include <limits>
+#include <nlohmann/json.hpp>
+
+#include "base/paths.h"
+#include "base/read_file.h"
+#include "scenes/scene_limits.h"
 
 namespace boxwood {
 
 namespace {
+
+// The glTF 2.0 schema's rules for the properties this importer reads, checked
+// on the document itself: tinygltf passes many of them by (a byteOffset of -4
+// or 1e20 wraps, a matrix of strings or `"mesh": -1` reads as absent).
+class GltfSchema {
+ public:
+  GltfSchema(const nlohmann::json& doc, std::string path) : doc_(doc), path_(std::move(path)) {}
+
+  void check() {
+    if (!doc_.is_object()) fail("the document", "is not a JSON object");
+    size_t buffers = list("buffers", [&](const nlohmann::json& b, const std::string& w) {
+      integer(b, "byteLength", 1, w, true);
+      if (b.contains("uri") && !b["uri"].is_string()) fail(w + ".uri", "must be a string");
+    });
+    size_t views = list("bufferViews", [&](const nlohmann::json& v, const std::string& w) {
+      index(v, "buffer", buffers, w, true);
+      integer(v, "byteOffset", 0, w, false);
+      integer(v, "byteLength", 1, w, true);
+      if (v.contains("byteStride")) {
+        double st = integer(v, "byteStride", 4, w, false);
+        if (st > 252 || std::fmod(st, 4) != 0)
+          fail(w + ".byteStride", "must be a multiple of 4 from 4 to 252");
+      }
+    });
+    size_t accessors = list("accessors", [&](const nlohmann::json& a, const std::string& w) {
+      index(a, "bufferView", views, w, false);
+      double offset = std::max(0.0, integer(a, "byteOffset", 0, w, false));
+      double type = integer(a, "componentType", 5120, w, true);
+      int size = type == 5120 || type == 5121   ? 1
+                 : type == 5122 || type == 5123 ? 2
+                 : type == 5125 || type == 5126 ? 4
+                                                : 0;
+      if (size == 0) fail(w + ".componentType", "is not a glTF component type");
+      if (std::fmod(offset, size) != 0)
+        fail(w + ".byteOffset", "must be a multiple of the component size");
+      integer(a, "count", 1, w, true);
+      static const char* kTypes[] = {"SCALAR", "VEC2", "VEC3", "VEC4", "MAT2", "MAT3", "MAT4"};
+      if (!a.contains("type") || !a["type"].is_string()) fail(w + ".type", "must be a string");
+      bool known = false;
+      for (const char* t : kTypes) known = known || a["type"] == t;
+      if (!known) fail(w + ".type", "is not a glTF accessor type");
+    });
+    size_t materials = list("materials", [&](const nlohmann::json& m, const std::string& w) {
+      if (!m.contains("pbrMetallicRoughness")) return;
+      const nlohmann::json& p = m["pbrMetallicRoughness"];
+      if (!p.is_object()) fail(w + ".pbrMetallicRoughness", "must be an object");
+      numbers(p, "baseColorFactor", 4, w + ".pbrMetallicRoughness", 0, 1);
+      numbers(p, "metallicFactor", 0, w + ".pbrMetallicRoughness", 0, 1);
+      numbers(p, "roughnessFactor", 0, w + ".pbrMetallicRoughness", 0, 1);
+    });
+    size_t meshes = list("meshes", [&](const nlohmann::json& m, const std::string& w) {
+      if (!m.contains("primitives") || !m["primitives"].is_array() || m["primitives"].empty())
+        fail(w + ".primitives", "must be a non-empty array");
+      for (size_t i = 0; i < m["primitives"].size(); ++i) {
+        const nlohmann::json& p = m["primitives"][i];
+        std::string wp = w + ".primitives[" + std::to_string(i) + "]";
+        if (!p.is_object()) fail(wp, "must be an object");
+        if (!p.contains("attributes") || !p["attributes"].is_object())
+          fail(wp + ".attributes", "must be an object");
+        for (auto it = p["attributes"].begin(); it != p["attributes"].end(); ++it)
+          index(p["attributes"], it.key().c_str(), accessors, wp + ".attributes", true);
+        index(p, "indices", accessors, wp, false);
+        index(p, "material", materials, wp, false);
+        if (p.contains("mode") && integer(p, "mode", 0, wp, false) > 6)
+          fail(wp + ".mode", "must be from 0 to 6");
+      }
+    });
+    size_t nodes = doc_.contains("nodes") && doc_["nodes"].is_array() ? doc_["nodes"].size() : 0;
+    list("nodes", [&](const nlohmann::json& n, const std::string& w) {
+      index(n, "mesh", meshes, w, false);
+      indices(n, "children", nodes, w);
+      numbers(n, "matrix", 16, w, -kHuge, kHuge);
+      numbers(n, "translation", 3, w, -kHuge, kHuge);
+      numbers(n, "scale", 3, w, -kHuge, kHuge);
+      numbers(n, "rotation", 4, w, -1, 1);
+    });
+    size_t scenes = list("scenes", [&](const nlohmann::json& sc, const std::string& w) {
+      indices(sc, "nodes", nodes, w);
+    });
+    if (doc_.contains("scene")) index(doc_, "scene", scenes, "the document", false);
+  }
+
+ private:
+  static constexpr double kHuge = 1.7976931348623157e308;
+  static constexpr double kMaxInteger = 9007199254740992.0;  // 2^53: exact in a double
+
+  [[noreturn]] void fail(const std::string& where, const std::string& what) const {
+    throw MeshError(path_ + ": " + where + ": " + what + " (glTF 2.0)");
+  }
+
+  // A top-level array of objects, each checked; its length (0 when absent).
+  template <class Check>
+  size_t list(const char* key, Check&& check) {
+    if (!doc_.contains(key)) return 0;
+    const nlohmann::json& a = doc_[key];
+    if (!a.is_array()) fail(key, "must be an array");
+    for (size_t i = 0; i < a.size(); ++i) {
+      std::string w = std::string(key) + "[" + std::to_string(i) + "]";
+      if (!a[i].is_object()) fail(w, "must be an object");
+      check(a[i], w);
+    }
+    return a.size();
+  }
+
+  // An integer property from lo to 2^53; -1 when absent and not required.
+  double integer(const nlohmann::json& o, const char* key, double lo, const std::string& w,
+                 bool required) const {
+    if (!o.contains(key)) {
+      if (required) fail(w, std::string("needs \"") + key + "\"");
+      return -1;
+    }
+    const nlohmann::json& v = o[key];
+    double d = v.is_number() ? v.get<double>() : -1;
+    if (!v.is_number() || !(d >= lo && d <= kMaxInteger) || d != std::floor(d))
+      fail(w + "." + key, "must be an integer from " + std::to_string(static_cast<long>(lo)));
+    return d;
+  }
+
+  // An index into an array of `count` objects.
+  void index(const nlohmann::json& o, const char* key, size_t count, const std::string& w,
+             bool required) const {
+    double d = integer(o, key, 0, w, required);
+    if (o.contains(key) && d >= static_cast<double>(count))
+      fail(w + "." + key, "refers to a missing element (" + std::to_string(count) + " defined)");
+  }
+
+  void indices(const nlohmann::json& o, const char* key, size_t count, const std::string& w) const {
+    if (!o.contains(key)) return;
+    if (!o[key].is_array()) fail(w + "." + key, "must be an array");
+    for (size_t i = 0; i < o[key].size(); ++i) {
+      nlohmann::json one = {{"i", o[key][i]}};
+      index(one, "i", count, w + "." + key + "[" + std::to_string(i) + "]", true);
+    }
+  }
+
+  // An array of n numbers from lo to hi (n = 0: one number).
+  void numbers(const nlohmann::json& o, const char* key, size_t n, const std::string& w, double lo,
+               double hi) const {
+    if (!o.contains(key)) return;
+    const nlohmann::json& v = o[key];
+    auto ok = [&](const nlohmann::json& x) {
+      return x.is_number() && x.get<double>() >= lo && x.get<double>() <= hi;
+    };
+    bool good =
+        n == 0 ? ok(v) : v.is_array() && v.size() == n && std::all_of(v.begin(), v.end(), ok);
+    if (!good)
+      fail(w + "." + key, n == 0 ? "must be a number in range"
+                                 : "must be " + std::to_string(n) + " finite numbers in range");
+  }
+
+  const nlohmann::json& doc_;
+  std::string path_;
+};
+
+// The JSON of a .glb: its first chunk, which must be JSON.
+std::string glb_json(const std::string& bytes, const std::string& path) {
+  auto u32 = [&](size_t at) {
+    uint32_t v;
+    std::memcpy(&v, bytes.data() + at, 4);
+    return v;
+  };
+  if (bytes.size() < 20) throw MeshError(path + ": a .glb shorter than its header");
+  uint32_t length = u32(12);
+  if (u32(16) != 0x4E4F534A || length > bytes.size() - 20)
+    throw MeshError(path + ": the .glb's first chunk is not JSON within the file");
+  return bytes.substr(20, length);
+}
 
 class GltfReader {
  public:
@@ -42,10 +215,15 @@ const unsigned char* GltfReader::element(const tinygltf::Accessor& a, size_t i, 
   const tinygltf::Buffer& b = model_.buffers[static_cast<size_t>(v.buffer)];
   int stride = a.ByteStride(v);
   if (stride <= 0) fail("an accessor has an invalid stride");
-  if (i >= b.data.size()) fail("an accessor reaches past the end of its buffer");
-  size_t start = a.byteOffset + i * static_cast<size_t>(stride);
-  if (start + size > v.byteLength || v.byteOffset + v.byteLength > b.data.size() ||
-      v.byteOffset > b.data.size())
+  if (static_cast<size_t>(stride) < size)
+    fail("a buffer view's byteStride is smaller than its accessor's element");
+  // Every sum and product checked: offsets are at most 2^53 (GltfSchema), but
+  // an element index times a stride is not.
+  size_t start = 0, end = 0, view_end = 0;
+  if (__builtin_mul_overflow(i, static_cast<size_t>(stride), &start) ||
+      __builtin_add_overflow(start, a.byteOffset, &start) ||
+      __builtin_add_overflow(start, size, &end) || end > v.byteLength ||
+      __builtin_add_overflow(v.byteOffset, v.byteLength, &view_end) || view_end > b.data.size())
     fail("an accessor reaches past the end of its buffer");
   return b.data.data() + v.byteOffset + start;
 }
@@ -262,23 +440,65 @@ bool ignore_image(tinygltf::Image*, const int, std::string*, std::string*, int, 
   return true;
 }
 
-bool is_binary(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  char magic[4] = {};
-  in.read(magic, 4);
-  return in.gcount() == 4 && std::memcmp(magic, "glTF", 4) == 0;
+// Buffers a .gltf names are read as every file a scene names is.
+bool read_buffer(std::vector<unsigned char>* out, std::string* err, const std::string& path,
+                 void*) {
+  try {
+    std::string bytes = read_regular_file(path, limits::kImportFileBytes, "the buffer");
+    out->assign(bytes.begin(), bytes.end());
+    return true;
+  } catch (const std::runtime_error& e) {
+    *err += e.what();
+    return false;
+  }
+}
+
+bool file_exists(const std::string& path, void*) {
+  try {
+    check_regular_file(path, limits::kImportFileBytes, "the buffer");
+    return true;
+  } catch (const std::runtime_error&) {
+    return false;
+  }
+}
+
+std::string same_path(const std::string& path, void*) {
+  return path;
 }
 
 }  // namespace
 
 MeshFile read_gltf(const std::string& path) {
-  if (!std::ifstream(path)) throw MeshError(path + ": cannot open the mesh file");
+  std::string bytes;
+  try {
+    bytes = read_regular_file(path, limits::kImportFileBytes, "the mesh file");
+  } catch (const std::runtime_error& e) {
+    throw MeshError(e.what());
+  }
+  return read_gltf_bytes(bytes, path);
+}
+
+MeshFile read_gltf_bytes(const std::string& bytes, const std::string& path) {
+  if (bytes.size() > std::numeric_limits<unsigned int>::max())
+    throw MeshError(path + ": larger than tinygltf reads");
+  bool binary = bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0;
+  nlohmann::json doc = nlohmann::json::parse(binary ? glb_json(bytes, path) : bytes, nullptr,
+                                             /*allow_exceptions=*/false);
+  if (doc.is_discarded()) throw MeshError(path + ": malformed JSON");
+  GltfSchema(doc, path).check();
+
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(ignore_image, nullptr);
+  loader.SetFsCallbacks({file_exists, same_path, read_buffer, nullptr, nullptr});
   tinygltf::Model model;
   std::string err, warn;
-  bool ok = is_binary(path) ? loader.LoadBinaryFromFile(&model, &err, &warn, path)
-                            : loader.LoadASCIIFromFile(&model, &err, &warn, path);
+  auto length = static_cast<unsigned int>(bytes.size());
+  bool ok =
+      binary
+          ? loader.LoadBinaryFromMemory(&model, &err, &warn,
+                                        reinterpret_cast<const unsigned char*>(bytes.data()),
+                                        length, folder_of(path))
+          : loader.LoadASCIIFromString(&model, &err, &warn, bytes.data(), length, folder_of(path));
   if (!ok || !err.empty()) {
     std::string msg = err.empty() ? "cannot parse the glTF file" : err;
     while (!msg.empty() && (msg.back() == '\n' || msg.back() == ' ')) msg.pop_back();

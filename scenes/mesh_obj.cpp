@@ -4,12 +4,13 @@
 
 #include <charconv>
 #include <cmath>
-#include <fstream>
 #include <map>
 #include <set>
 #include <sstream>
 
 #include "base/paths.h"
+#include "base/read_file.h"
+#include "scenes/scene_limits.h"
 
 namespace boxwood {
 
@@ -103,6 +104,9 @@ class ObjChecker {
 
   void face(const std::vector<std::string_view>& t) {
     if (t.size() < 4) fail("a face needs at least 3 corners");
+    if (t.size() - 1 > static_cast<size_t>(limits::kPolygonPoints))
+      fail("a face has more than " + std::to_string(limits::kPolygonPoints) +
+           " corners (the limit; see Limits in scenes/README.md)");
     for (size_t i = 1; i < t.size(); ++i) {
       std::string_view c = t[i];
       size_t s1 = c.find('/');
@@ -121,8 +125,12 @@ class ObjChecker {
     if (t.size() < 2) fail("mtllib needs a file name");
     for (size_t i = 1; i < t.size(); ++i) {
       std::string name(t[i]);
-      std::string full = path_in(folder_of(path_), name);
-      if (!std::ifstream(full)) fail(name + ": cannot open the material file");
+      try {
+        check_regular_file(path_in(folder_of(path_), name), limits::kImportFileBytes,
+                           "the material file");
+      } catch (const std::runtime_error& e) {
+        fail(e.what());
+      }
     }
   }
 
@@ -146,16 +154,48 @@ Material convert(const tinyobj::material_t& m) {
   return out;
 }
 
+// Material files, read as every file a scene names is (regular files only, of
+// a bounded size) rather than by tinyobjloader's own open.
+class MtlReader : public tinyobj::MaterialReader {
+ public:
+  explicit MtlReader(std::string folder) : folder_(std::move(folder)) {}
+  bool operator()(const std::string& name, std::vector<tinyobj::material_t>* materials,
+                  std::map<std::string, int>* names, std::string* warn, std::string* err) override {
+    std::string text;
+    try {
+      text =
+          read_regular_file(path_in(folder_, name), limits::kImportFileBytes, "the material file");
+    } catch (const std::runtime_error& e) {
+      *err += std::string(e.what()) + "\n";
+      return false;
+    }
+    std::istringstream in(text);
+    tinyobj::LoadMtl(names, materials, &in, warn, err);
+    return true;
+  }
+
+ private:
+  std::string folder_;
+};
+
 }  // namespace
 
 MeshFile read_obj(const std::string& path) {
+  try {
+    return read_obj_text(read_regular_file(path, limits::kImportFileBytes, "the mesh file"), path);
+  } catch (const MeshError&) {
+    throw;
+  } catch (const std::runtime_error& e) {
+    throw MeshError(e.what());
+  }
+}
+
+MeshFile read_obj_text(const std::string& text, const std::string& path) {
   ObjChecker check(path);
   {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw MeshError(path + ": cannot open the mesh file");
-    std::string text;
-    for (size_t n = 1; std::getline(in, text); ++n) check.line(text, n);
-    if (in.bad()) throw MeshError(path + ": cannot read the mesh file");
+    std::istringstream in(text);
+    std::string line;
+    for (size_t n = 1; std::getline(in, line); ++n) check.line(line, n);
     if (check.faces() == 0) throw MeshError(path + ": the file has no faces");
   }
 
@@ -163,8 +203,8 @@ MeshFile read_obj(const std::string& path) {
   std::vector<tinyobj::shape_t> shapes;
   std::vector<tinyobj::material_t> materials;
   std::string warn, err;
-  std::ifstream in(path, std::ios::binary);
-  tinyobj::MaterialFileReader mtl(folder_of(path) + "/");
+  std::istringstream in(text);
+  MtlReader mtl(folder_of(path));
   bool ok = tinyobj::LoadObj(&attrib, &shapes, &materials, &warn, &err, &in, &mtl, false);
   if (!ok || !err.empty()) {
     std::string msg = err.empty() ? "cannot parse the file" : err;

@@ -11,5 +11,7 @@ namespace boxwood {
 // file and line for malformed statements, out-of-range indices, non-finite
 // numbers, missing material files and unknown material names.
 MeshFile read_obj(const std::string& path);
+// The same for a file's text (material files are found beside `path`).
+MeshFile read_obj_text(const std::string& text, const std::string& path);
 
 }  // namespace boxwood

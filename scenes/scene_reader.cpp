@@ -6,11 +6,46 @@
 #include "core/graph_stats.h"
 #include "scenes/definition_types.h"
 #include "scenes/scene_json.h"
+#include "scenes/scene_limits.h"
 
 namespace boxwood {
 
-SceneReader::SceneReader(const Json& doc, std::string origin, std::string base_dir,
-                         GraphSink* sink)
+namespace {
+
+// 1e+06 → "1e6", 1000 → "1000".
+std::string format_limit(double v) {
+  if (v < 1e5) return std::to_string(static_cast<long long>(v));
+  int e = 0;
+  while (v >= 10) v /= 10, ++e;
+  return std::to_string(static_cast<long long>(v)) + "e" + std::to_string(e);
+}
+
+// Every reference among a definition's group's children, inline definitions'
+// included (other types refer to none): visit(name, where).
+template <class Visit>
+void for_each_reference(const Json& def, const std::string& where, Visit&& visit) {
+  std::vector<std::pair<const Json*, std::string>> todo{{&def, where}};
+  while (!todo.empty()) {
+    auto [d, w] = todo.back();
+    todo.pop_back();
+    if (!d->is_object() || !d->contains("children") || !(*d)["children"].is_array()) continue;
+    const Json& kids = (*d)["children"];
+    for (size_t i = 0; i < kids.size(); ++i) {
+      const Json& c = kids[i];
+      std::string wc = w + ".children[" + std::to_string(i) + "]";
+      if (!c.is_object()) continue;
+      if (c.contains("type")) {
+        todo.push_back({&c, wc});
+      } else if (c.contains("ref") && c["ref"].is_string()) {
+        visit(c["ref"].get_ref<const std::string&>(), wc + ".ref");
+      }
+    }
+  }
+}
+
+}  // namespace
+
+SceneReader::SceneReader(const Json& doc, std::string origin, std::string base_dir, GraphSink* sink)
     : doc_(doc), origin_(std::move(origin)), base_dir_(std::move(base_dir)), sink_(sink) {}
 
 void SceneReader::fail(const std::string& where, const std::string& what) const {
@@ -20,6 +55,7 @@ void SceneReader::fail(const std::string& where, const std::string& what) const 
 void SceneReader::only_keys(const Json& j, const std::string& where,
                             std::initializer_list<const char*> keys) {
   for (auto it = j.begin(); it != j.end(); ++it) {
+    if (&j == inline_reference_ && it.key() == "transform") continue;
     bool known = false;
     for (const char* k : keys) known = known || it.key() == k;
     if (!known) fail(where, "unknown key '" + it.key() + "'");
@@ -81,6 +117,14 @@ const Json& SceneReader::required(const Json& def, const char* key, const std::s
   return def[key];
 }
 
+Color SceneReader::color(const Json& j, const std::string& where) const {
+  Vec3 c = vec3(j, where);
+  for (double v : {c.x, c.y, c.z})
+    if (v < 0 || v > limits::kColor)
+      fail(where, "colour components must be from 0 to " + format_limit(limits::kColor));
+  return c;
+}
+
 std::string SceneReader::file_path(const std::string& name) const {
   return path_in(base_dir_, name);
 }
@@ -97,7 +141,7 @@ void SceneReader::read_materials() {
                "extinction"});
     Material mat;
     mat.name = name;
-    if (m.contains("diffuse")) mat.diffuse = vec3(m["diffuse"], w + ".diffuse");
+    if (m.contains("diffuse")) mat.diffuse = color(m["diffuse"], w + ".diffuse");
     mat.ambient = number_or(m, "ambient", mat.ambient, w);
     mat.specular = number_or(m, "specular", mat.specular, w);
     mat.shininess = number_or(m, "shininess", mat.shininess, w);
@@ -105,12 +149,19 @@ void SceneReader::read_materials() {
     mat.transmit = number_or(m, "transmit", mat.transmit, w);
     mat.ior = number_or(m, "ior", mat.ior, w);
     mat.extinction = number_or(m, "extinction", mat.extinction, w);
-    if (mat.ior <= 0) fail(w + ".ior", "must be positive");
-    for (double v : {mat.ambient, mat.specular, mat.reflect, mat.transmit, mat.extinction})
-      if (v < 0) fail(w, "coefficients must not be negative");
+    if (!(mat.ior > 0 && mat.ior <= limits::kCoefficient))
+      fail(w + ".ior", "must be positive, at most " + format_limit(limits::kCoefficient));
+    if (!(mat.shininess >= 0 && mat.shininess <= limits::kColor))
+      fail(w + ".shininess", "must be from 0 to " + format_limit(limits::kColor));
+    for (double v : {mat.ambient, mat.specular, mat.reflect, mat.transmit})
+      if (v < 0 || v > limits::kCoefficient)
+        fail(w, "coefficients must be from 0 to " + format_limit(limits::kCoefficient));
+    if (mat.extinction < 0) fail(w + ".extinction", "must not be negative");
     if (name == "default") {
       materials_[0] = mat;
     } else {
+      if (materials_.size() >= static_cast<size_t>(limits::kMaterials))
+        too_many(w, "materials", limits::kMaterials);
       material_index_[name] = static_cast<uint32_t>(materials_.size());
       materials_.push_back(mat);
     }
@@ -171,15 +222,16 @@ Part SceneReader::reference(const Json& ref, const std::string& where) {
   object(ref, where);
   if (ref.contains("type")) {
     // An inline definition: its "transform" belongs to the reference (the caller reads it).
-    Json def = ref;
-    def.erase("transform");
-    return build(def, where);
+    const Json* outer = inline_reference_;
+    inline_reference_ = &ref;
+    Part p = build(ref, where);
+    inline_reference_ = outer;
+    return p;
   }
   only_keys(ref, where, {"ref", "transform"});
   if (!ref.contains("ref")) fail(where, "a reference needs \"ref\" (or an inline \"type\")");
   std::string name = string(ref["ref"], where + ".ref");
-  if (!doc_.contains("definitions") || !doc_["definitions"].contains(name))
-    fail(where + ".ref", "unknown definition '" + name + "'");
+  if (!definitions_.count(name)) fail(where + ".ref", "unknown definition '" + name + "'");
   return definition(name);
 }
 
@@ -188,13 +240,23 @@ Part SceneReader::definition(const std::string& name) {
   std::string w = "definitions." + name;
   if (building_.count(name)) fail(w, "refers to itself (a cycle)");
   building_.insert(name);
-  Part p = build(doc_["definitions"][name], w);
+  Part p = build(*definitions_.at(name), w);
   building_.erase(name);
   built_[name] = p;
   return p;
 }
 
 Part SceneReader::build(const Json& def, const std::string& w) {
+  // The recursion below is bounded here, well inside the stack: a chain of
+  // 100,000 definitions is an error, not a crash.
+  struct Level {
+    int& n;
+    ~Level() { --n; }
+  } level{++nesting_};
+  if (nesting_ > limits::kNesting)
+    fail(w, "definitions nested deeper than " + std::to_string(limits::kNesting) +
+                " levels (inline or through references: the limit; see Limits in "
+                "scenes/README.md)");
   object(def, w);
   if (!def.contains("type")) fail(w, "needs a \"type\"");
   std::string type = string(def["type"], w + ".type");
@@ -212,6 +274,8 @@ Part SceneReader::build(const Json& def, const std::string& w) {
 uint32_t SceneReader::generated_material(const std::string& name, const Material& m) {
   auto it = material_index_.find(name);
   if (it != material_index_.end()) return it->second;
+  if (materials_.size() >= static_cast<size_t>(limits::kMaterials))
+    too_many("materials." + name, "materials", limits::kMaterials);
   Material named = m;
   named.name = name;
   material_index_[name] = static_cast<uint32_t>(materials_.size());
@@ -222,6 +286,8 @@ uint32_t SceneReader::generated_material(const std::string& name, const Material
 void SceneReader::read_lights(Scene& s) {
   if (!doc_.contains("lights")) return;
   const Json& lights = array(doc_["lights"], "lights");
+  if (lights.size() > static_cast<size_t>(limits::kLights))
+    too_many("lights", "lights", limits::kLights);
   for (size_t i = 0; i < lights.size(); ++i) {
     std::string w = "lights[" + std::to_string(i) + "]";
     const Json& l = object(lights[i], w);
@@ -240,7 +306,7 @@ void SceneReader::read_lights(Scene& s) {
     } else {
       fail(w + ".type", "expected \"point\" or \"directional\"");
     }
-    if (l.contains("color")) light.color = vec3(l["color"], w + ".color");
+    if (l.contains("color")) light.color = color(l["color"], w + ".color");
     if (l.contains("shadows")) {
       if (!l["shadows"].is_boolean()) fail(w + ".shadows", "expected true or false");
       light.shadows = l["shadows"].get<bool>();
@@ -251,7 +317,9 @@ void SceneReader::read_lights(Scene& s) {
 
 void SceneReader::read_views(Scene& s) {
   if (!doc_.contains("views")) return;
-  for (const auto& [name, v] : object(doc_["views"], "views").items()) {
+  if (object(doc_["views"], "views").size() > static_cast<size_t>(limits::kViews))
+    too_many("views", "views", limits::kViews);
+  for (const auto& [name, v] : doc_["views"].items()) {
     std::string w = "views." + name;
     object(v, w);
     only_keys(v, w, {"eye", "look", "up", "fov"});
@@ -310,12 +378,73 @@ void SceneReader::read_effects(Scene& s) {
   }
 }
 
+void SceneReader::too_many(const std::string& where, const char* what, int limit) const {
+  fail(where, std::string("more ") + what + " than the limit of " + std::to_string(limit) +
+                  " (see Limits in scenes/README.md)");
+}
+
+void SceneReader::index_definitions() {
+  if (!doc_.contains("definitions")) return;
+  const Json& defs = object(doc_["definitions"], "definitions");
+  if (defs.size() > static_cast<size_t>(limits::kDefinitions))
+    too_many("definitions", "definitions", limits::kDefinitions);
+  definitions_.reserve(defs.size());
+  for (auto it = defs.begin(); it != defs.end(); ++it) definitions_[it.key()] = &it.value();
+}
+
+// The definitions refer to one another without a cycle — all of them, not
+// only those the root reaches — and to no name that is not defined. A
+// depth-first search with an explicit stack: a chain of any length is fine here.
+void SceneReader::check_references() const {
+  enum State : char { Unseen, Open, Done };
+  std::unordered_map<std::string, State> state;
+  struct Step {
+    const std::string* name;
+    std::vector<std::string> refs;
+    size_t next = 0;
+  };
+  auto refs_of = [&](const std::string& name) {
+    std::vector<std::string> out;
+    for_each_reference(*definitions_.at(name), "definitions." + name,
+                       [&](const std::string& r, const std::string& where) {
+                         if (!definitions_.count(r)) fail(where, "unknown definition '" + r + "'");
+                         out.push_back(r);
+                       });
+    return out;
+  };
+  if (!doc_.contains("definitions")) return;
+  for (auto it = doc_["definitions"].begin(); it != doc_["definitions"].end(); ++it) {
+    const std::string& start = definitions_.find(it.key())->first;  // in the file's order
+    if (state[start] != Unseen) continue;
+    std::vector<Step> stack;
+    stack.push_back({&start, refs_of(start)});
+    state[start] = Open;
+    while (!stack.empty()) {
+      Step& top = stack.back();
+      if (top.next == top.refs.size()) {
+        state[*top.name] = Done;
+        stack.pop_back();
+        continue;
+      }
+      const std::string& r = top.refs[top.next++];
+      State& st = state[r];
+      if (st == Open)
+        fail("definitions." + r, "refers to itself (a cycle through '" + *top.name + "')");
+      if (st == Done) continue;
+      st = Open;
+      const std::string* key = &definitions_.find(r)->first;
+      stack.push_back({key, refs_of(*key)});
+    }
+  }
+}
+
 Scene SceneReader::read() {
   object(doc_, "the document");
   only_keys(doc_, "the document",
             {"name", "materials", "definitions", "root", "lights", "views", "effects", "background",
              "ambient"});
-  if (doc_.contains("definitions")) object(doc_["definitions"], "definitions");
+  index_definitions();
+  check_references();
   read_materials();
   auto graph = std::make_shared<MemoryGraph>();
   graph_ = graph.get();
@@ -338,8 +467,8 @@ Scene SceneReader::read() {
   s.nodes = graph;
   s.root = builder_->root_edge(top);
   s.materials = materials_;
-  if (doc_.contains("background")) s.background = vec3(doc_["background"], "background");
-  if (doc_.contains("ambient")) s.ambient = vec3(doc_["ambient"], "ambient");
+  if (doc_.contains("background")) s.background = color(doc_["background"], "background");
+  if (doc_.contains("ambient")) s.ambient = color(doc_["ambient"], "ambient");
   read_lights(s);
   read_views(s);
   read_effects(s);

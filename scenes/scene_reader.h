@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 #include <string>
+#include <unordered_map>
 
 #include "core/builder.h"
 #include "core/scene.h"
@@ -63,6 +64,11 @@ class SceneReader {
  private:
   Part definition(const std::string& name);
   Part build(const Json& def, const std::string& where);
+  [[noreturn]] void too_many(const std::string& where, const char* what, int limit) const;
+  void index_definitions();
+  void check_references() const;
+  // A colour of the scene: finite components from 0 to limits::kColor.
+  Color color(const Json& j, const std::string& where) const;
   void read_materials();
   void read_lights(Scene& s);
   void read_views(Scene& s);
@@ -75,8 +81,13 @@ class SceneReader {
   std::unique_ptr<GraphBuilder> builder_;
   std::vector<Material> materials_;
   std::map<std::string, uint32_t> material_index_;
+  std::unordered_map<std::string, const Json*> definitions_;
   std::map<std::string, Part> built_;
   std::set<std::string> building_;  // definitions being built: a repeat is a cycle
+  int nesting_ = 0;                 // definitions being built inside one another
+  // An inline definition being built: its "transform" belongs to the
+  // reference, so only_keys lets it pass (the definition is not copied).
+  const Json* inline_reference_ = nullptr;
   uint64_t merged_ = 0;
 };
 

@@ -3,6 +3,7 @@
 #include <vector>
 
 #include "scenes/definition_types.h"
+#include "scenes/scene_limits.h"
 
 namespace boxwood {
 
@@ -38,6 +39,9 @@ Part read_polygon(SceneReader& r, const Json& def, const std::string& w) {
   r.only_keys(def, w, {"type", "points", "material"});
   const Json& pts =
       r.array(r.required(def, "points", w, "a polygon needs \"points\""), w + ".points");
+  if (pts.size() > static_cast<size_t>(limits::kPolygonPoints))
+    r.fail(w + ".points", "a polygon has more than " + std::to_string(limits::kPolygonPoints) +
+                              " points (the limit; see Limits in scenes/README.md)");
   std::vector<Vec3> v;
   for (size_t i = 0; i < pts.size(); ++i)
     v.push_back(r.vec3(pts[i], w + ".points[" + std::to_string(i) + "]"));

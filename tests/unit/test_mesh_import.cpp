@@ -398,5 +398,58 @@ TEST(MeshGltf, BadFilesGiveOneClearError) {
   EXPECT_NE(gltf_error("g8.glb", "glTF\x02\0\0\0garbage").find("g8.glb"), std::string::npos);
 }
 
+// The glTF 2.0 schema's rules, which tinygltf let through: offsets of -4 or
+// 1e20 (wrapped into huge sizes), a byteStride smaller than the element,
+// "mesh": -1 (read as "no mesh"), a matrix of strings (read as absent).
+TEST(MeshGltf, SpecRulesAreEnforced) {
+  Gltf g(4);
+  const std::string nodes = R"([{"mesh": 0}])";
+  auto gltf_error = [](const std::string& name, const std::string& text) {
+    write_file(name, text);
+    return error_of(R"("file": ")" + name + "\"");
+  };
+  std::string good = g.embedded(nodes);
+  auto with = [&](const std::string& from, const std::string& to) {
+    std::string t = good;
+    size_t at = t.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    return t.replace(at, from.size(), to);
+  };
+  struct Case {
+    std::string text, expect;
+  } cases[] = {
+      {g.embedded(nodes).replace(good.find(R"("type": "VEC3")"), 14,
+                                 R"("type": "VEC3", "byteOffset": -4)"),
+       "accessors[0].byteOffset: must be an integer from 0"},
+      {g.embedded(nodes).replace(good.find(R"("type": "VEC3")"), 14,
+                                 R"("type": "VEC3", "byteOffset": 1e20)"),
+       "accessors[0].byteOffset: must be an integer from 0"},
+      {with(R"("byteOffset": 0,)", R"("byteOffset": -4,)"),
+       "bufferViews[0].byteOffset: must be an integer from 0"},
+      {with(R"("byteOffset": 0,)", R"("byteOffset": 1e20,)"),
+       "bufferViews[0].byteOffset: must be an integer from 0"},
+      {with(R"("byteOffset": 0,)", R"("byteOffset": 0, "byteStride": 4,)"),
+       "byteStride is smaller than its accessor's element"},
+      {with(R"("byteOffset": 0,)", R"("byteOffset": 0, "byteStride": 13,)"),
+       "bufferViews[0].byteStride: must be a multiple of 4"},
+      {g.embedded(R"([{"mesh": -1}])"), "nodes[0].mesh: must be an integer from 0"},
+      {g.embedded(R"([{"mesh": 7}])"), "nodes[0].mesh: refers to a missing element"},
+      {g.embedded(
+           R"([{"mesh": 0, "matrix": ["a", "b", "c", "d", "e", "f", "g", "h", "i", "j", "k", "l", "m", "n", "o", "p"]}])"),
+       "nodes[0].matrix: must be 16 finite numbers"},
+      {g.embedded(R"([{"mesh": 0, "children": [-2]}])"), "nodes[0].children[0]"},
+      {with(R"("componentType": 5126)", R"("componentType": 5127)"),
+       "accessors[0].componentType: is not a glTF component type"},
+      {with(R"("type": "VEC3")", R"("type": 3)"), "accessors[0].type: must be a string"},
+      {with(R"("scene": 0)", R"("scene": 2)"), "the document.scene: refers to a missing element"},
+  };
+  for (size_t i = 0; i < std::size(cases); ++i) {
+    std::string e = gltf_error("spec" + std::to_string(i) + ".gltf", cases[i].text);
+    EXPECT_NE(e.find(cases[i].expect), std::string::npos) << i << ": " << e;
+    EXPECT_EQ(e.find('\n'), std::string::npos) << e;
+  }
+  EXPECT_EQ(gltf_error("spec_good.gltf", good), "(no error)");
+}
+
 }  // namespace
 }  // namespace boxwood
