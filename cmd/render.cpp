@@ -6,14 +6,14 @@
 #include <memory>
 #include <stdexcept>
 
-#include "core/render.h"
 #include "base/atomic_file.h"
-#include "frontend/parse_values.h"
 #include "cmd/commands.h"
-#include "imageio/image_io.h"
+#include "core/render.h"
+#include "frontend/parse_values.h"
 #include "frontend/render_request.h"
 #include "frontend/source.h"
 #include "frontend/stats_json.h"
+#include "imageio/image_io.h"
 
 namespace boxwood {
 
@@ -21,7 +21,7 @@ namespace {
 
 struct RenderArgs {
   std::string source, output, view, eye, look, up, size = "640x480", stats, tiles, window;
-  double fov = 0, lod = 0, tol = 0.5, cache_mb = 0;
+  double fov = 0, lod = 0, tol = 0.5, cache_mb = kDefaultCacheMB;
   bool fov_given = false;  // --fov 0 is a bad value, not "no --fov"
   bool discard_expansions = false;
   std::string order = "tiles";
@@ -86,7 +86,7 @@ int run_render(const RenderArgs& a) {
   if (a.tol <= 0) throw std::invalid_argument("--tol must be > 0");
   if (a.threads < 0) throw std::invalid_argument("--threads must be >= 0");
   TileSubset tiles = a.tiles.empty() ? TileSubset{} : parse_tile_subset("--tiles", a.tiles);
-  WorkingSetOptions cache{.budget_bytes = megabytes("--cache-mb", a.cache_mb),
+  WorkingSetOptions cache{.budget_bytes = megabytes("--cache-mb", a.cache_mb, /*positive=*/true),
                           .keep_expansions = !a.discard_expansions};
   check_writable(a.output);
 
@@ -139,7 +139,9 @@ Command add_render_command(CLI::App& app) {
       ->capture_default_str();
   c->add_option("--tol", a->tol, "Subdivision tolerance of expanded surfaces, pixels")
       ->capture_default_str();
-  c->add_option("--cache-mb", a->cache_mb, "Working-set budget, MB (0: unlimited)");
+  c->add_option("--cache-mb", a->cache_mb,
+                "Working-set budget, MB (more than 0: every render is under one)")
+      ->capture_default_str();
   c->add_flag("--discard-expansions", a->discard_expansions,
               "Re-expand procedural surfaces for every ray (measures coherence)");
   c->add_option("--threads", a->threads, "Worker threads (0: all cores)");

@@ -11,9 +11,9 @@
 #include <stdexcept>
 #include <thread>
 
-#include "scenes/builtin.h"
 #include "cmd/commands.h"
 #include "frontend/parse_values.h"
+#include "scenes/builtin.h"
 #include "service/http_service.h"
 
 namespace boxwood {
@@ -24,7 +24,7 @@ struct ServeArgs {
   std::vector<std::string> sources;
   std::string host = "127.0.0.1", token_file;
   int port = 8080;
-  double cache_mb = 0, tile_cache_mb = 64;  // as given; in bytes in options
+  double cache_mb = kDefaultCacheMB, tile_cache_mb = 64;  // as given; in bytes in options
   ServeOptions options;
 };
 
@@ -45,7 +45,7 @@ std::string read_token(const std::string& path) {
 
 void check(ServeArgs& a) {
   ServeLimits& l = a.options.limits;
-  a.options.cache.budget_bytes = megabytes("--cache-mb", a.cache_mb);
+  a.options.cache.budget_bytes = megabytes("--cache-mb", a.cache_mb, /*positive=*/true);
   l.tile_cache_bytes = megabytes("--tile-cache-mb", a.tile_cache_mb);
   if (a.port < 0 || a.port > 65535) throw std::invalid_argument("--port must be from 0 to 65535");
   if (l.max_renders < 1 || l.max_renders > 256)
@@ -125,7 +125,10 @@ Command add_serve_command(CLI::App& app) {
   c->add_option("--host", a->host, "Address to bind")->capture_default_str();
   c->add_option("--port", a->port, "Port (0: any free one, printed at start)")
       ->capture_default_str();
-  c->add_option("--cache-mb", a->cache_mb, "Working-set budget for stores, MB (0: unlimited)");
+  c->add_option("--cache-mb", a->cache_mb,
+                "Working-set budget of each scene, MB (more than 0; see docs/SERVE.md for the "
+                "service's whole memory)")
+      ->capture_default_str();
   c->add_option("--tile-cache-mb", a->tile_cache_mb, "Budget of the encoded-tile cache, MB")
       ->capture_default_str();
   c->add_option("--token-file", a->token_file,

@@ -1,5 +1,6 @@
 #include "frontend/parse_values.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <stdexcept>
@@ -30,12 +31,14 @@ double parse_number(const std::string& flag, const std::string& v) {
   return x;
 }
 
-uint64_t megabytes(const std::string& flag, double mb) {
+uint64_t megabytes(const std::string& flag, double mb, bool positive) {
   constexpr double kMaxMB = 1 << 30;  // 1 PB: beyond any machine, within uint64_t bytes
-  if (!(mb >= 0 && mb <= kMaxMB))
-    throw std::invalid_argument(flag + " must be a number of MB from 0 to " +
+  uint64_t bytes = static_cast<uint64_t>(std::clamp(mb, 0.0, kMaxMB) * 1048576.0);
+  if (!(mb >= 0 && mb <= kMaxMB) || (positive && bytes == 0))
+    throw std::invalid_argument(flag + " must be a number of MB from " +
+                                (positive ? "more than 0" : std::string("0")) + " to " +
                                 std::to_string(static_cast<uint64_t>(kMaxMB)));
-  return static_cast<uint64_t>(mb * 1048576.0);
+  return bytes;
 }
 
 Size2 parse_size(const std::string& flag, const std::string& v) {
@@ -51,8 +54,7 @@ Size2 parse_size(const std::string& flag, const std::string& v) {
 Vec3 parse_vec3(const std::string& flag, const std::string& v) {
   auto parts = split(v, ',');
   if (parts.size() != 3) bad(flag, v, "X,Y,Z");
-  return {parse_number(flag, parts[0]), parse_number(flag, parts[1]),
-          parse_number(flag, parts[2])};
+  return {parse_number(flag, parts[0]), parse_number(flag, parts[1]), parse_number(flag, parts[2])};
 }
 
 TileSubset parse_tile_subset(const std::string& flag, const std::string& v) {

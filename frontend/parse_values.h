@@ -13,11 +13,16 @@ struct Size2 {
 };
 
 Size2 parse_size(const std::string& flag, const std::string& v);  // "WxH", 1..32768 each
-Vec3 parse_vec3(const std::string& flag, const std::string& v);    // "X,Y,Z", finite
+Vec3 parse_vec3(const std::string& flag, const std::string& v);   // "X,Y,Z", finite
 TileSubset parse_tile_subset(const std::string& flag, const std::string& v);  // "I/N", 0 <= I < N
 double parse_number(const std::string& flag, const std::string& v);
 
 // A budget given in MB (a cache's): finite, from 0 to 2^30 MB, in bytes.
-uint64_t megabytes(const std::string& flag, double mb);
+// `positive`: 0 is refused too (a working set's budget, which must bound it).
+uint64_t megabytes(const std::string& flag, double mb, bool positive = false);
+
+// --cache-mb when not given: every source renders under a working-set budget
+// (docs/CLI.md), in `render` and per scene in `serve` (docs/SERVE.md).
+constexpr double kDefaultCacheMB = 512;
 
 }  // namespace boxwood

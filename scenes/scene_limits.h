@@ -36,6 +36,14 @@ constexpr int kViews = 1024;
 // convexity check and ear clipping cost the square of it).
 constexpr int kPolygonPoints = 256;
 
+// How far from the origin the scene may reach, in its units. The renderer
+// works in double precision in frames centred on each box, but a box holding
+// both the origin's objects and one very far away is centred between them, and
+// rays carried through it lose the near objects' precision (a translation of
+// 1e39 hid every other object; one at 1e12 blurred a 1 mm detail near the
+// origin over a thousand pixels). Such scenes are refused, not rendered wrong.
+constexpr double kRange = 1e9;
+
 // Patches in one .bpt file.
 constexpr int kPatches = 1000000;
 

@@ -14,6 +14,7 @@ namespace {
 
 // 1e+06 → "1e6", 1000 → "1000".
 std::string format_limit(double v) {
+  if (!std::isfinite(v)) return "infinity";
   if (v < 1e5) return std::to_string(static_cast<long long>(v));
   int e = 0;
   while (v >= 10) v /= 10, ++e;
@@ -438,6 +439,18 @@ void SceneReader::check_references() const {
   }
 }
 
+void SceneReader::check_range(const Scene& s) const {
+  Vec3 lo, hi;
+  scene_bounds(s, &lo, &hi);
+  double reach = 0;
+  for (double v : {lo.x, lo.y, lo.z, hi.x, hi.y, hi.z}) reach = std::max(reach, std::fabs(v));
+  if (!(reach <= limits::kRange))
+    fail("root", "the scene reaches " + format_limit(reach) + " from the origin, beyond the " +
+                     format_limit(limits::kRange) +
+                     " the renderer holds at full precision beside objects near the origin (see "
+                     "Limits in scenes/README.md)");
+}
+
 Scene SceneReader::read() {
   object(doc_, "the document");
   only_keys(doc_, "the document",
@@ -466,6 +479,7 @@ Scene SceneReader::read() {
   s.name = doc_.contains("name") ? string(doc_["name"], "name") : origin_;
   s.nodes = graph;
   s.root = builder_->root_edge(top);
+  check_range(s);
   s.materials = materials_;
   if (doc_.contains("background")) s.background = color(doc_["background"], "background");
   if (doc_.contains("ambient")) s.ambient = color(doc_["ambient"], "ambient");

@@ -67,6 +67,7 @@ class SceneReader {
   [[noreturn]] void too_many(const std::string& where, const char* what, int limit) const;
   void index_definitions();
   void check_references() const;
+  void check_range(const Scene& s) const;
   // A colour of the scene: finite components from 0 to limits::kColor.
   Color color(const Json& j, const std::string& where) const;
   void read_materials();

@@ -49,6 +49,35 @@ uint64_t check_file(const std::string& path) {
   return size;
 }
 
+// Readers open the file `immutable` (no locks, no journal looked at), which
+// is only right for a file in a committed state. An edit interrupted by a kill
+// leaves a hot rollback journal (and pages of the unfinished transaction in
+// the file); a WAL store keeps commits outside the file. Either way the file
+// is first opened once the ordinary way: SQLite rolls the hot journal back, or
+// checkpoints the WAL when the connection closes (docs/STORE.md, "Crash
+// consistency"). Without write access the rollback cannot happen, and the
+// store is refused rather than read half-edited.
+void recover(const std::string& path) {
+  bool journal = std::ifstream(path + "-journal").good();
+  bool wal = std::ifstream(path + "-wal").good();
+  if (!journal && !wal) return;
+  try {
+    Database db(path, OpenMode::ReadWrite);
+    {
+      Statement s(db, "SELECT count(*) FROM sqlite_master");  // takes a shared lock: recovery
+      s.step();
+    }
+    db.close();
+  } catch (const StoreError& e) {
+    throw StoreError(path + ": an interrupted edit left a " +
+                     (journal ? std::string("hot journal") : std::string("write-ahead log")) +
+                     " that could not be recovered (" + e.what() +
+                     "): open the store once with write access to its folder");
+  }
+  if (std::ifstream(path + "-wal").good())
+    throw StoreError(path + ": the store is in WAL mode and its log could not be checkpointed");
+}
+
 }  // namespace
 
 // One read-only connection and its prepared cluster query; used by one thread
@@ -91,6 +120,7 @@ class NodeStore::Connection {
 
 NodeStore::NodeStore(std::string path, NodeStoreOptions options)
     : path_(std::move(path)), options_(options) {
+  recover(path_);
   uint64_t bytes = check_file(path_);
   auto c = std::make_unique<Connection>(path_, options_, bytes);
   std::map<std::string, std::string> rows;
