@@ -19,13 +19,25 @@ set(BOXWOOD_SANITIZE "" CACHE STRING "Sanitizers: address,undefined or thread")
 set(BOXWOOD_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
   -Wno-missing-field-initializers -Werror)
 
+# Fuzzing (clang): every library instrumented for libFuzzer's coverage and
+# checked by ASan and UBSan; the harnesses in fuzz/ link libFuzzer itself.
+option(BOXWOOD_FUZZ "Build the libFuzzer targets in fuzz/ (clang)" OFF)
+if(BOXWOOD_FUZZ)
+  set(BOXWOOD_SANITIZE "address,undefined")
+  list(REMOVE_ITEM BOXWOOD_WARNINGS -Werror)  # GCC's build is the warnings' gate
+  add_compile_options(-fsanitize=fuzzer-no-link)
+  add_link_options(-fsanitize=fuzzer-no-link)
+endif()
+
 if(BOXWOOD_SANITIZE)
   add_compile_options(-fsanitize=${BOXWOOD_SANITIZE} -fno-omit-frame-pointer)
   add_link_options(-fsanitize=${BOXWOOD_SANITIZE})
   # GCC 12's flow analysis under the sanitizers' instrumentation reports
   # maybe-uninitialized inside libstdc++'s <regex> and <functional>: false
   # positives (the plain build, which keeps the warning, is clean).
-  list(APPEND BOXWOOD_WARNINGS -Wno-maybe-uninitialized)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    list(APPEND BOXWOOD_WARNINGS -Wno-maybe-uninitialized)
+  endif()
 endif()
 
 find_package(Threads REQUIRED)
@@ -62,6 +74,10 @@ add_subdirectory(imageio)
 add_subdirectory(service)
 add_subdirectory(bench)
 add_subdirectory(cmd)
+
+if(BOXWOOD_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 enable_testing()
 add_subdirectory(tests)

@@ -61,8 +61,11 @@ const std::vector<Resource>& resources() {
 // bodies and bodies without Content-Length with no size limit (fixed upstream
 // in 0.20.1), inflates Content-Encoding bodies without limit, and answers many
 // overlapping Range requests by copying the content per range.
-httplib::Server::HandlerResponse check_request(const ServiceState& st, const httplib::Request& req,
-                                               httplib::Response& res) {
+}  // namespace
+
+httplib::Server::HandlerResponse check_request_head(const ServeLimits& limits,
+                                                    const httplib::Request& req,
+                                                    httplib::Response& res) {
   using HR = httplib::Server::HandlerResponse;
   set_current_route("rejected");
   bool chunked = req.has_header("Transfer-Encoding");
@@ -92,9 +95,9 @@ httplib::Server::HandlerResponse check_request(const ServiceState& st, const htt
     return refuse(400, "more than one Content-Length");
   if (!length.empty()) {
     if (!all_digits(length)) return refuse(400, "Content-Length must be a decimal number");
-    if (std::stoull(length) > st.options.limits.max_body_bytes)
-      return refuse(413, "request bodies are limited to " +
-                             std::to_string(st.options.limits.max_body_bytes) + " bytes");
+    if (std::stoull(length) > limits.max_body_bytes)
+      return refuse(
+          413, "request bodies are limited to " + std::to_string(limits.max_body_bytes) + " bytes");
     if (body_follows && !body_method && req.method != "DELETE")
       return refuse(400, "a " + req.method + " request has no body");
   } else if (body_method) {
@@ -110,8 +113,6 @@ httplib::Server::HandlerResponse check_request(const ServiceState& st, const htt
   set_current_route(nullptr);
   return HR::Unhandled;
 }
-
-}  // namespace
 
 void configure_server(httplib::Server& server, ServiceState& st) {
   const ServeLimits& lim = st.options.limits;
@@ -130,7 +131,7 @@ void configure_server(httplib::Server& server, ServiceState& st) {
   server.set_default_headers({{"X-Content-Type-Options", "nosniff"}});
 
   server.set_pre_routing_handler([&st](const httplib::Request& req, httplib::Response& res) {
-    return check_request(st, req, res);
+    return check_request_head(st.options.limits, req, res);
   });
   // Every error is JSON: those of the routes already are; the library's own
   // (400 for a bad request line, 404, 413, 414) get their reason phrase.

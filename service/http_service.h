@@ -11,4 +11,11 @@ namespace boxwood {
 // metrics) and installs every route. `state` must outlive the server.
 void configure_server(httplib::Server& server, ServiceState& state);
 
+// The checks every request's head passes before cpp-httplib reads a body or a
+// route sees it (methods, Content-Length, Transfer-Encoding, Range, ...):
+// Handled with the refusal in `res`, or Unhandled to go on.
+httplib::Server::HandlerResponse check_request_head(const ServeLimits& limits,
+                                                    const httplib::Request& req,
+                                                    httplib::Response& res);
+
 }  // namespace boxwood

@@ -1,0 +1,255 @@
+// The binary against what an outside tester throws at it: scene files that
+// are deep, long or point at devices (one line, exit 1, at once), budgets that
+// are not finite and positive, a server asked for tiles at many zooms (its
+// memory stays under the bound docs/SERVE.md gives), and a server killed at
+// random moments during edits (every acknowledged edit is there after the
+// restart, and nothing that was not committed is ever served).
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <thread>
+
+#include "frontend/parse_values.h"
+#include "service/serve_limits.h"
+#include "tests/serve_process.h"
+#include "tests/store_support.h"
+
+namespace boxwood {
+namespace {
+
+using nlohmann::json;
+using test::ServeProcess;
+using ::testing::HasSubstr;
+
+void expect_refused_at_once(const test::TempDir& d, const std::vector<std::string>& args,
+                            const std::string& what) {
+  auto start = std::chrono::steady_clock::now();
+  test::CliRun r = test::run_boxwood(args, d);
+  double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_TRUE(r.exited) << "killed by a signal: " << args[1];
+  EXPECT_EQ(r.code, 1) << args[1];
+  EXPECT_THAT(r.err, HasSubstr(what));
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_LT(s, 20) << args[1];
+}
+
+std::string nested_groups(int n) {
+  std::string open, close;
+  for (int i = 0; i < n; ++i) {
+    open += R"({"type":"group","children":[)";
+    close += "]}";
+  }
+  return R"({"root":[)" + open + R"({"type":"box","size":[1,1,1]})" + close + "]}";
+}
+
+TEST(Hostile, ScenesThatCrashedOrHungAreRefusedWithOneLine) {
+  test::TempDir d;
+  std::ofstream(d.path("deep.json")) << nested_groups(100000);
+  std::ofstream(d.path("zero.json")) << R"({"root": [{"type": "bezier", "file": "/dev/zero"}]})";
+  std::ofstream(d.path("far.json"))
+      << R"({"root": [{"type": "box", "size": [1, 1, 1]}, {"type": "box", "size": [1, 1, 1],
+            "transform": [{"translate": [1e39, 0, 0]}]}]})";
+  for (const char* cmd : {"info", "render"}) {
+    std::vector<std::string> out;
+    if (std::string(cmd) == "render") out = {"-o", d.path("x.png"), "--size", "16x16"};
+    auto with = [&](const std::string& f) {
+      std::vector<std::string> a = {cmd, d.path(f)};
+      a.insert(a.end(), out.begin(), out.end());
+      return a;
+    };
+    expect_refused_at_once(d, with("deep.json"), "nested deeper than 512 levels");
+    expect_refused_at_once(d, with("zero.json"), "/dev/zero: the patch file is not a regular file");
+    expect_refused_at_once(d, with("far.json"), "the scene reaches 1e39 from the origin");
+  }
+  expect_refused_at_once(d, {"info", "/dev/zero"}, "the scene file is not a regular file");
+}
+
+TEST(Hostile, BudgetsMustBeFiniteAndPositive) {
+  for (const char* mb : {"inf", "1e309", "nan", "-1", "0"}) {
+    test::TempDir d;
+    test::CliRun r = test::run_boxwood(
+        {"render", "builtin:teapot", "-o", d.path("t.png"), "--size", "8x8", "--cache-mb", mb}, d);
+    EXPECT_NE(r.code, 0) << mb;
+    EXPECT_THAT(r.err, HasSubstr("--cache-mb")) << mb;
+    test::CliRun s =
+        test::run_boxwood({"serve", "builtin:teapot", "--port", "0", "--cache-mb", mb}, d);
+    EXPECT_NE(s.code, 0) << mb;
+    EXPECT_THAT(s.err, HasSubstr("--cache-mb")) << mb;
+  }
+}
+
+// With the default flags, the service's memory is bounded by them: the
+// teapot's expansions at zoom 1 to 5 grew a server from 40 MB to 3 GB when the
+// default working set was unlimited; now they stay under the budget. The bound
+// is docs/SERVE.md's: base + scenes x --cache-mb + --tile-cache-mb (+ slack
+// for the renders in flight and the allocator).
+TEST(ServeMemory, TilesAtManyZoomsStayUnderTheDefaultBound) {
+  ServeProcess server({"builtin:teapot"});
+  auto http = server.client();
+  const long base_kb = 256 * 1024;
+  const long bound_kb = base_kb + static_cast<long>(kDefaultCacheMB) * 1024 +
+                        static_cast<long>(ServeLimits{}.tile_cache_bytes >> 10);
+  long peak = 0;
+  for (int z = 1; z <= 5; ++z) {
+    int n = 1 << z;
+    std::string tile = "/api/scenes/teapot/views/default/tiles/" + std::to_string(z) + "/" +
+                       std::to_string(n / 2 - 1) + "/" + std::to_string(n / 2) + ".png";
+    auto r = http->Get(tile.c_str());
+    ASSERT_TRUE(r) << tile;
+    EXPECT_EQ(r->status, 200) << tile;
+    peak = std::max(peak, server.rss_kb());
+    EXPECT_LT(peak, bound_kb) << "after zoom " << z;
+  }
+  auto m = http->Get("/metrics");
+  ASSERT_TRUE(m);
+  EXPECT_THAT(m->body, HasSubstr("boxwood_working_set_evictions_total"));
+  std::printf("serve teapot, zoom 1-5: peak RSS %ld MB (bound %ld MB)\n", peak / 1024,
+              bound_kb / 1024);
+}
+
+// The generation and one terminal's material as a fresh SQLite connection
+// sees them after recovering the file (the sqlite3 shell rolls a hot journal
+// back): the committed state, from a tool that shares no code with ours.
+uint64_t committed_generation(const std::string& db) {
+  std::string cmd = "sqlite3 '" + db + "' \"SELECT value FROM meta WHERE key='generation'\"";
+  std::FILE* p = ::popen(cmd.c_str(), "r");
+  char buf[64] = {};
+  size_t n = std::fread(buf, 1, sizeof buf - 1, p);
+  ::pclose(p);
+  return std::stoull(std::string(buf, n));
+}
+
+// Returns once the store's file has changed while its rollback journal is
+// there: inside a commit, between SQLite's writing of the new pages and its
+// deleting of the journal (the moment a reader of the file alone would see the
+// new state before it is committed, or half of it). Gives up after `limit`.
+void kill_inside_a_commit(const std::string& db, std::chrono::seconds limit) {
+  namespace fs = std::filesystem;
+  auto end = std::chrono::steady_clock::now() + limit;
+  std::error_code ec;
+  fs::file_time_type before = fs::last_write_time(db, ec);
+  while (std::chrono::steady_clock::now() < end) {
+    bool journal = fs::exists(db + "-journal", ec);
+    fs::file_time_type now = fs::last_write_time(db, ec);
+    if (journal && now != before) return;
+    if (!journal) before = now;
+  }
+}
+
+// Kills the server while a client edits, many times: at random moments, and
+// (every other time) inside a commit, where the file already holds pages of an
+// edit that is not committed until its journal is gone. After
+// each kill the store (copied aside with its journal, recovered by SQLite's own
+// shell) holds every acknowledged edit and at most the one in flight; the
+// restarted server serves exactly that generation and that edit's material.
+TEST(ServeCrash, KillsDuringEditsServeOnlyCommittedStates) {
+  test::TempDir d;
+  std::string db = d.path("town.db"), token = d.path("token");
+  ASSERT_EQ(test::run_boxwood({"build", "builtin:city?unique=1", "-o", db}, d).code, 0);
+  std::ofstream(token) << "test-token-0123456789abcdef\n";
+  const std::string auth = "Bearer test-token-0123456789abcdef";
+
+  // A terminal to edit: down the first edges from the root.
+  uint64_t terminal = 0;
+  {
+    ServeProcess s({"town=" + db, "--token-file", token});
+    auto http = s.client();
+    std::string id = "root";
+    for (int i = 0; i < 64 && !terminal; ++i) {
+      auto r = http->Get(("/api/scenes/town/nodes/" + id).c_str());
+      ASSERT_TRUE(r && r->status == 200);
+      json n = json::parse(r->body);
+      if (n["kind"] == "terminal") {
+        terminal = n["id"];
+      } else {
+        id = std::to_string(n["edges"][0]["child"].get<uint64_t>());
+      }
+    }
+  }
+  ASSERT_NE(terminal, 0u);
+  const std::string node = "/api/scenes/town/nodes/" + std::to_string(terminal);
+
+  std::mt19937 rng(16);
+  std::map<uint64_t, int> material_of;  // generation -> the material its edit set
+  uint64_t acknowledged = committed_generation(db);
+  int kills = 0, hot = 0;
+  std::atomic<int> edits{0};
+  for (int round = 0; round < 25; ++round) {
+    auto server = std::make_unique<ServeProcess>(
+        std::vector<std::string>{"town=" + db, "--token-file", token});
+    auto http = server->client();
+    // What it serves before any edit: exactly what was committed.
+    auto r = http->Get("/api/scenes/town");
+    ASSERT_TRUE(r && r->status == 200);
+    uint64_t served = json::parse(r->body)["generation"];
+    ASSERT_EQ(served, acknowledged) << "the restarted server serves another state than the "
+                                       "committed one (after kill "
+                                    << kills << ")";
+    auto nr = http->Get(node.c_str());
+    ASSERT_TRUE(nr && nr->status == 200);
+    if (material_of.count(served)) {
+      EXPECT_EQ(json::parse(nr->body)["material"].get<int>(), material_of[served]) << served;
+    }
+    acknowledged = served;
+
+    std::atomic<bool> stop{false};
+    std::atomic<int> in_flight{-1};
+    std::thread editor([&] {
+      auto c = server->client();
+      c->set_read_timeout(5, 0);
+      for (int k = 0; !stop; ++k) {
+        int m = k % 2;
+        in_flight = m;
+        httplib::Headers h = {{"Authorization", auth}};
+        auto res = c->Patch(node.c_str(), h, json{{"material", m}}.dump(), "application/json");
+        if (!res || res->status != 200) break;
+        uint64_t g = json::parse(res->body)["generation"];
+        material_of[g] = m;
+        acknowledged = std::max(acknowledged, g);
+        ++edits;
+      }
+    });
+    if (round % 2 == 0) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100 + rng() % 900));
+    } else {
+      kill_inside_a_commit(db, std::chrono::seconds(3));
+    }
+    ::kill(server->pid(), SIGKILL);
+    ++kills;
+    stop = true;
+    editor.join();
+    server->stop();  // reaps it
+    if (std::filesystem::exists(db + "-journal")) ++hot;
+
+    // The truth, from a copy recovered by SQLite's shell.
+    std::filesystem::copy_file(db, d.path("copy.db"),
+                               std::filesystem::copy_options::overwrite_existing);
+    std::filesystem::remove(d.path("copy.db-journal"));
+    if (std::filesystem::exists(db + "-journal"))
+      std::filesystem::copy_file(db + "-journal", d.path("copy.db-journal"));
+    uint64_t truth = committed_generation(d.path("copy.db"));
+    ASSERT_GE(truth, acknowledged) << "an acknowledged edit was lost";
+    ASSERT_LE(truth, acknowledged + 1) << "more than the edit in flight was committed";
+    if (truth == acknowledged + 1) material_of[truth] = in_flight;
+    acknowledged = truth;
+  }
+  std::printf("%d kills during %d acknowledged edits, %d left a journal; last generation %llu\n",
+              kills, edits.load(), hot, static_cast<unsigned long long>(acknowledged));
+  EXPECT_GT(edits, kills) << "too few edits between kills to test anything";
+  EXPECT_GT(hot, 0) << "no kill landed inside an edit";
+  ServeProcess last({"town=" + db, "--token-file", token});
+  auto r = last.client()->Get("/api/scenes/town");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(json::parse(r->body)["generation"].get<uint64_t>(), acknowledged);
+}
+
+}  // namespace
+}  // namespace boxwood
