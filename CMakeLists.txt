@@ -75,9 +75,6 @@ add_subdirectory(service)
 add_subdirectory(bench)
 add_subdirectory(cmd)
 
-if(BOXWOOD_FUZZ)
-  add_subdirectory(fuzz)
-endif()
-
 enable_testing()
 add_subdirectory(tests)
+add_subdirectory(fuzz)

@@ -59,7 +59,9 @@ stop
 
 # 3. Overload: 4x the limit of renders + queue (2 + 24 = 26), cache off. The
 # client timeout is the render deadline (30 s): a queued render may wait that long.
-start --tile-cache-mb 0
+# Both wrk runs connect from 127.0.0.1: the per-client bound is raised above
+# their 208 connections, so that the render queue is what refuses work.
+start --tile-cache-mb 0 --max-client-connections 256
 RSS0=$(rss)
 BW_ZOOM=5 wrk -t2 -c104 -d"${SECS}s" --timeout 30s --latency -s bench/serve_tiles.lua "$URL" >"$OUT/over1.txt" &
 WRK=$!

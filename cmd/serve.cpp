@@ -56,6 +56,10 @@ void check(ServeArgs& a) {
     throw std::invalid_argument("--deadline must be in (0, 3600] seconds");
   if (l.http_threads < 2 || l.http_threads > 1024)
     throw std::invalid_argument("--http-threads must be from 2 to 1024");
+  if (!(l.head_deadline_s > 0 && l.head_deadline_s <= 3600))
+    throw std::invalid_argument("--head-deadline must be in (0, 3600] seconds");
+  if (l.max_client_connections < 1 || l.max_client_connections > 65536)
+    throw std::invalid_argument("--max-client-connections must be from 1 to 65536");
   if (a.options.tile_spp < 1 || a.options.tile_spp > l.max_spp)
     throw std::invalid_argument("--tile-spp must be from 1 to " + std::to_string(l.max_spp));
   if (!(a.options.tile_lod_px >= 0 && a.options.tile_lod_px <= 1e6))
@@ -82,6 +86,7 @@ int run_serve(ServeArgs a) {
   ServiceState state(registry, a.options);
   httplib::Server server;
   configure_server(server, state);
+  state.guard.install();
   int port = a.port == 0 ? server.bind_to_any_port(a.host)
                          : (server.bind_to_port(a.host, a.port) ? a.port : -1);
   if (port < 0)
@@ -139,6 +144,13 @@ Command add_serve_command(CLI::App& app) {
   c->add_option("--deadline", l.render_deadline_s, "Seconds a request may wait and render")
       ->capture_default_str();
   c->add_option("--http-threads", l.http_threads, "Connection worker threads")
+      ->capture_default_str();
+  c->add_option("--head-deadline", l.head_deadline_s,
+                "Seconds a connection has to send each request head (from its accept or its "
+                "previous answer)")
+      ->capture_default_str();
+  c->add_option("--max-client-connections", l.max_client_connections,
+                "Open connections one client address may hold; more are 429 at once")
       ->capture_default_str();
   c->add_option("--tile-spp", a->options.tile_spp, "Samples per pixel of tiles")
       ->capture_default_str();

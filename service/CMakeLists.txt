@@ -11,7 +11,7 @@ add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/viewer_assets.cpp
   COMMENT "Embedding the viewer")
 add_library(boxwood_service
   tile_math.cpp etag.cpp tile_cache.cpp render_gate.cpp task_queue.cpp metrics.cpp
-  scene_registry.cpp http_util.cpp http_service.cpp routes_api.cpp routes_images.cpp
+  connection_guard.cpp scene_registry.cpp http_util.cpp http_service.cpp routes_api.cpp routes_images.cpp
   routes_static.cpp routes_editor.cpp ${CMAKE_CURRENT_BINARY_DIR}/viewer_assets.cpp)
 boxwood_target(boxwood_service)
 target_link_libraries(boxwood_service PUBLIC boxwood_frontend boxwood_imageio PkgConfig::HTTPLIB)

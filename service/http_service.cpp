@@ -131,7 +131,12 @@ void configure_server(httplib::Server& server, ServiceState& st) {
   server.set_default_headers({{"X-Content-Type-Options", "nosniff"}});
 
   server.set_pre_routing_handler([&st](const httplib::Request& req, httplib::Response& res) {
+    st.guard.head_received(req.remote_addr, req.remote_port);
     return check_request_head(st.options.limits, req, res);
+  });
+  // Runs once the answer is written: the connection's next head is awaited.
+  server.set_logger([&st](const httplib::Request& req, const httplib::Response&) {
+    st.guard.answered(req.remote_addr, req.remote_port);
   });
   // Every error is JSON: those of the routes already are; the library's own
   // (400 for a bad request line, 404, 413, 414) get their reason phrase.

@@ -124,6 +124,12 @@ void write_gauges(const ServiceState& st, PromWriter& w) {
            prom_label("reason", "queue_full"));
   w.sample("boxwood_renders_refused_total", static_cast<double>(g.timed_out),
            prom_label("reason", "queue_deadline"));
+  w.family("boxwood_connections_refused_total", "counter",
+           "Connections closed by the slow-client guard, by reason");
+  w.sample("boxwood_connections_refused_total", static_cast<double>(st.guard.refused()),
+           prom_label("reason", "per_client"));
+  w.sample("boxwood_connections_refused_total", static_cast<double>(st.guard.cut()),
+           prom_label("reason", "head_deadline"));
 
   TileCacheCounters tc = st.tiles.counters();
   auto counter = [&](const char* name, const char* help, uint64_t v) {

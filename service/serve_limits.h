@@ -37,6 +37,11 @@ struct ServeLimits {
   int io_timeout_s = 5;  // read and write
   int keep_alive_s = 2;
   int keep_alive_max = 100;
+  // Slow clients (service/connection_guard.h): each request head must arrive
+  // within head_deadline_s of the connection's accept or of its previous
+  // answer, and one client address holds at most max_client_connections.
+  double head_deadline_s = 10;
+  int max_client_connections = 32;
 
   // Caches.
   uint64_t tile_cache_bytes = uint64_t{64} << 20;

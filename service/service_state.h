@@ -5,6 +5,7 @@
 #include <mutex>
 #include <string>
 
+#include "service/connection_guard.h"
 #include "service/metrics.h"
 #include "service/render_gate.h"
 #include "service/scene_registry.h"
@@ -30,7 +31,8 @@ struct ServiceState {
       : options(std::move(opts)),
         scenes(registry),
         tiles(static_cast<size_t>(options.limits.tile_cache_bytes)),
-        gate(options.limits.max_renders, options.limits.max_queued) {}
+        gate(options.limits.max_renders, options.limits.max_queued),
+        guard(options.limits.head_deadline_s, options.limits.max_client_connections) {}
 
   const ServeOptions options;
   SceneRegistry& scenes;
@@ -40,6 +42,8 @@ struct ServiceState {
   RenderGate gate;
   // The connection queue while the server listens (cpp-httplib owns it).
   std::atomic<BoundedTaskQueue*> connections{nullptr};
+  // Slow clients' bounds; acts once installed (`boxwood serve` does).
+  ConnectionGuard guard;
   const Clock::time_point started = Clock::now();
   // The structure editor's writers, one per edited store, opened on first use.
   std::mutex editors_mutex;

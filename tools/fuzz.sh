@@ -7,7 +7,7 @@
 # replayed by the test suite's Fuzz.Regressions).
 #   bash tools/fuzz.sh                         # every target for 30 s (.ci/run)
 #   SECONDS_EACH=3600 bash tools/fuzz.sh gltf  # a long run of one target
-#   RUNS=1000000 bash tools/fuzz.sh            # every target 10^6 executions
+#   RUNS=1000000 SECONDS_EACH=3600 bash tools/fuzz.sh  # 10^6 executions each (or 1 h)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 targets=("$@")
@@ -27,7 +27,7 @@ for t in "${targets[@]}"; do
   mkdir -p "build-fuzz/corpus/$t"
   log="build-fuzz/fuzz_$t.log"
   limit=(-max_total_time="$seconds")
-  [ "$runs" -gt 0 ] && limit=(-runs="$runs")
+  [ "$runs" -gt 0 ] && limit+=(-runs="$runs")
   if ! UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ASAN_OPTIONS=detect_leaks=1 \
     "build-fuzz/bin/fuzz_$t" "${limit[@]}" -timeout=10 -rss_limit_mb=2048 -max_len=65536 \
     -print_final_stats=1 -artifact_prefix="build-fuzz/artifacts/${t}-" \

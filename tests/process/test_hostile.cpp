@@ -4,13 +4,21 @@
 // memory stays under the bound docs/SERVE.md gives), and a server killed at
 // random moments during edits (every acknowledged edit is there after the
 // restart, and nothing that was not committed is ever served).
+#include <arpa/inet.h>
+#include <fcntl.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <poll.h>
 #include <signal.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -249,6 +257,132 @@ TEST(ServeCrash, KillsDuringEditsServeOnlyCommittedStates) {
   auto r = last.client()->Get("/api/scenes/town");
   ASSERT_TRUE(r);
   EXPECT_EQ(json::parse(r->body)["generation"].get<uint64_t>(), acknowledged);
+}
+
+// A non-blocking TCP connection, under way, to the server on loopback from
+// `source` (another address of 127/8, so that the test's own requests from
+// 127.0.0.1 are another client).
+int start_connect_from(const char* source, int port) {
+  int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_NONBLOCK, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  ::inet_pton(AF_INET, source, &a.sin_addr);
+  if (::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) return -1;
+  a.sin_port = htons(static_cast<uint16_t>(port));
+  ::inet_pton(AF_INET, "127.0.0.1", &a.sin_addr);
+  if (::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0 && errno != EINPROGRESS)
+    return -1;
+  return fd;
+}
+
+// Slowloris: more dripping connections than the server has workers (64),
+// each sending one header line a second — inside the 5 s read timeout, so a
+// per-read timeout never ends them. One client address gets 8 connections,
+// the rest are refused at once (429, or a reset if the client's bytes crossed
+// the close); the 8 are cut at the 3 s head deadline; /healthz from another
+// address is answered promptly all along. Without the guard the drippers held
+// every worker and /healthz waited behind them.
+TEST(ServeSlowClients, DrippingHeadsAreCutAndHealthzIsAnswered) {
+  const double deadline_s = 3;
+  const int per_client = 8, n = 80;
+  ServeProcess server({"builtin:teapot", "--head-deadline", "3", "--max-client-connections",
+                       std::to_string(per_client)});
+  using Clock = std::chrono::steady_clock;
+  const Clock::time_point start = Clock::now();
+  auto since_start = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
+  struct Drip {
+    int fd = -1;
+    double connected_at = -1, closed_at = -1;  // seconds after the start
+    std::string got;
+  };
+  std::vector<Drip> drips(n);
+  for (Drip& d : drips) {
+    d.fd = start_connect_from("127.0.0.2", server.port());
+    ASSERT_GE(d.fd, 0) << std::strerror(errno);
+  }
+  // Each connection drips from when it completes.
+  std::atomic<bool> done{false};
+  std::thread dripper([&] {
+    for (int tick = 0; !done; ++tick) {
+      for (Drip& d : drips) {
+        if (d.closed_at >= 0) continue;
+        if (d.connected_at < 0) {
+          pollfd p{d.fd, POLLOUT, 0};
+          int err = 0;
+          socklen_t len = sizeof err;
+          if (::poll(&p, 1, 0) != 1) continue;
+          ::getsockopt(d.fd, SOL_SOCKET, SO_ERROR, &err, &len);
+          if (err != 0) {  // refused before it was ever connected
+            d.connected_at = d.closed_at = since_start();
+            continue;
+          }
+          d.connected_at = since_start();
+          const char head[] = "GET /healthz HTTP/1.1\r\nHost: x\r\n";
+          ::send(d.fd, head, sizeof head - 1, MSG_NOSIGNAL);
+        }
+        char buf[512];
+        ssize_t r;
+        while ((r = ::recv(d.fd, buf, sizeof buf, 0)) > 0)
+          d.got.append(buf, static_cast<size_t>(r));
+        if (r == 0 || (r < 0 && errno != EAGAIN && errno != EWOULDBLOCK)) {
+          d.closed_at = since_start();
+          continue;
+        }
+        if (tick % 10 == 0) ::send(d.fd, "X-Drip: 1\r\n", 11, MSG_NOSIGNAL);
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+  });
+  auto http = server.client();
+  http->set_read_timeout(10, 0);
+  double worst = 0;
+  int asked = 0, answered = 0;
+  while (since_start() < 12) {
+    double t0 = since_start();
+    auto r = http->Get("/healthz");
+    worst = std::max(worst, since_start() - t0);
+    ++asked;
+    if (r && r->status == 200) ++answered;
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  }
+  done = true;
+  dripper.join();
+  int refused = 0, cut = 0;
+  for (Drip& d : drips) {
+    ::close(d.fd);
+    if (d.connected_at < 0 || d.closed_at < 0) {
+      ADD_FAILURE() << "a dripping connection was left open";
+      continue;
+    }
+    double lived = d.closed_at - d.connected_at;
+    if (lived < 1) {
+      ++refused;
+      if (!d.got.empty()) {
+        EXPECT_THAT(d.got, HasSubstr("429 Too Many Requests"));
+      }
+    } else {
+      ++cut;
+      EXPECT_TRUE(d.got.empty()) << d.got;
+      EXPECT_GE(lived, deadline_s - 0.3) << "cut before its deadline";
+      EXPECT_LT(lived, deadline_s + 1.5) << "not cut at its head deadline";
+    }
+  }
+  EXPECT_EQ(refused, n - per_client);
+  EXPECT_EQ(cut, per_client);
+  EXPECT_EQ(answered, asked);
+  EXPECT_LT(worst, 1.0) << "/healthz waited behind the slow clients";
+  auto m = http->Get("/metrics");
+  ASSERT_TRUE(m);
+  std::string line = m->body.substr(m->body.find("boxwood_connections_refused_total{"));
+  EXPECT_THAT(m->body, HasSubstr("boxwood_connections_refused_total{reason=\"per_client\"} " +
+                                 std::to_string(n - per_client)));
+  EXPECT_THAT(m->body, HasSubstr("boxwood_connections_refused_total{reason=\"head_deadline\"} " +
+                                 std::to_string(per_client)))
+      << line.substr(0, line.find("# "));
+  std::printf(
+      "%d dripping connections: %d refused at once, %d cut at the %.0f s head deadline; "
+      "/healthz answered %d of %d times, slowest %.3f s\n",
+      n, refused, cut, deadline_s, answered, asked, worst);
 }
 
 }  // namespace
