@@ -44,10 +44,11 @@ void refuse(int fd) {
 
 }  // namespace
 
-ConnectionGuard::ConnectionGuard(double head_deadline_s, int max_per_client)
+ConnectionGuard::ConnectionGuard(double head_deadline_s, int max_per_client, size_t max_head_bytes)
     : head_deadline_(std::chrono::duration_cast<Clock::duration>(
           std::chrono::duration<double>(head_deadline_s))),
-      max_per_client_(max_per_client) {}
+      max_per_client_(max_per_client),
+      max_head_bytes_(max_head_bytes) {}
 
 ConnectionGuard::~ConnectionGuard() {
   ConnectionGuard* self = this;
@@ -82,7 +83,7 @@ bool ConnectionGuard::admit(int fd) {
     // closes sockets without telling anyone. A number reused by `fd` is gone.
     Connection& c = it->second;
     if (c.fd == fd || (c.addr == addr && !still_open(it->first, c))) {
-      it = open_.erase(it);
+      it = drop(it);
       continue;
     }
     if (c.addr == addr) ++from_addr;
@@ -93,8 +94,29 @@ bool ConnectionGuard::admit(int fd) {
     refuse(fd);
     return false;
   }
-  open_[{addr, port}] = Connection{fd, addr, Clock::now(), true};
+  open_[{addr, port}] = Connection{fd, addr, Clock::now(), true, 0};
+  by_fd_[fd] = {addr, port};
   return true;
+}
+
+std::map<ConnectionGuard::Key, ConnectionGuard::Connection>::iterator ConnectionGuard::drop(
+    std::map<Key, Connection>::iterator it) {
+  auto f = by_fd_.find(it->second.fd);
+  if (f != by_fd_.end() && f->second == it->first) by_fd_.erase(f);
+  return open_.erase(it);
+}
+
+bool ConnectionGuard::read_bytes(int fd, size_t n) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto f = by_fd_.find(fd);
+  if (f == by_fd_.end()) return true;
+  auto it = open_.find(f->second);
+  if (it == open_.end() || !it->second.waiting) return true;
+  it->second.head_bytes += n;
+  if (it->second.head_bytes <= max_head_bytes_) return true;
+  ++oversized_;
+  drop(it);
+  return false;
 }
 
 void ConnectionGuard::head_received(const std::string& addr, int port) {
@@ -109,6 +131,7 @@ void ConnectionGuard::answered(const std::string& addr, int port) {
   if (it != open_.end()) {
     it->second.waiting = true;
     it->second.waiting_since = Clock::now();
+    it->second.head_bytes = 0;
   }
 }
 
@@ -119,14 +142,14 @@ void ConnectionGuard::watch() {
     for (auto it = open_.begin(); it != open_.end();) {
       Connection& c = it->second;
       if (!still_open(it->first, c)) {
-        it = open_.erase(it);
+        it = drop(it);
         continue;
       }
       if (c.waiting && now - c.waiting_since > head_deadline_) {
         // The worker's read returns 0; the library then closes the socket.
         ::shutdown(c.fd, SHUT_RDWR);
         ++cut_;
-        it = open_.erase(it);
+        it = drop(it);
         continue;
       }
       ++it;
@@ -151,6 +174,20 @@ void ConnectionGuard::watch() {
 extern "C" int listen(int fd, int backlog) {
   constexpr int kBacklog = 1024;
   return static_cast<int>(::syscall(SYS_listen, fd, std::max(backlog, kBacklog)));
+}
+
+// Its reads, to count each head's bytes: the library bounds a header line's
+// length (8 KiB) but not their number, so one connection could otherwise fill
+// memory for as long as its head deadline lasts. A head past its bound reads
+// as the end of the stream: the library answers 400 and closes.
+extern "C" ssize_t recv(int fd, void* buf, size_t n, int flags) {
+  ssize_t r = ::recvfrom(fd, buf, n, flags, nullptr, nullptr);
+  boxwood::ConnectionGuard* g = boxwood::installed.load();
+  if (r > 0 && g && !g->read_bytes(fd, static_cast<size_t>(r))) {
+    ::shutdown(fd, SHUT_RD);
+    return 0;
+  }
+  return r;
 }
 
 extern "C" int accept(int listener, sockaddr* addr, socklen_t* len) {

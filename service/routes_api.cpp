@@ -130,6 +130,8 @@ void write_gauges(const ServiceState& st, PromWriter& w) {
            prom_label("reason", "per_client"));
   w.sample("boxwood_connections_refused_total", static_cast<double>(st.guard.cut()),
            prom_label("reason", "head_deadline"));
+  w.sample("boxwood_connections_refused_total", static_cast<double>(st.guard.oversized()),
+           prom_label("reason", "head_size"));
 
   TileCacheCounters tc = st.tiles.counters();
   auto counter = [&](const char* name, const char* help, uint64_t v) {

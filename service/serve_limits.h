@@ -42,6 +42,7 @@ struct ServeLimits {
   // answer, and one client address holds at most max_client_connections.
   double head_deadline_s = 10;
   int max_client_connections = 32;
+  size_t max_head_bytes = 64 * 1024;  // a request head's lines together
 
   // Caches.
   uint64_t tile_cache_bytes = uint64_t{64} << 20;

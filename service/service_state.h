@@ -32,7 +32,8 @@ struct ServiceState {
         scenes(registry),
         tiles(static_cast<size_t>(options.limits.tile_cache_bytes)),
         gate(options.limits.max_renders, options.limits.max_queued),
-        guard(options.limits.head_deadline_s, options.limits.max_client_connections) {}
+        guard(options.limits.head_deadline_s, options.limits.max_client_connections,
+              options.limits.max_head_bytes) {}
 
   const ServeOptions options;
   SceneRegistry& scenes;

@@ -385,5 +385,46 @@ TEST(ServeSlowClients, DrippingHeadsAreCutAndHealthzIsAnswered) {
       n, refused, cut, deadline_s, answered, asked, worst);
 }
 
+// A head of many long header lines: each line is within the library's 8 KiB,
+// their number was not bounded, so a client could fill memory for as long as
+// its head deadline lasted. Past 64 KiB the connection is closed (400); a head
+// just under it is answered.
+TEST(ServeSlowClients, AHeadPastItsByteBoundIsClosed) {
+  ServeProcess server({"builtin:teapot"});
+  auto ask = [&](int lines) {
+    int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_port = htons(static_cast<uint16_t>(server.port()));
+    ::inet_pton(AF_INET, "127.0.0.1", &a.sin_addr);
+    EXPECT_EQ(::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+    std::string head = "GET /healthz HTTP/1.1\r\nHost: x\r\n";
+    for (int i = 0; i < lines; ++i) head += "X-Pad: " + std::string(8000, 'a') + "\r\n";
+    head += "\r\n";
+    size_t off = 0;
+    while (off < head.size()) {
+      ssize_t w = ::send(fd, head.data() + off, head.size() - off, MSG_NOSIGNAL);
+      if (w <= 0) break;  // closed by the server
+      off += static_cast<size_t>(w);
+    }
+    std::string got;
+    char buf[4096];
+    ssize_t r;
+    while ((r = ::recv(fd, buf, sizeof buf, 0)) > 0) {
+      got.append(buf, static_cast<size_t>(r));
+      if (got.find("\r\n\r\n") != std::string::npos) break;
+    }
+    ::close(fd);
+    return got;
+  };
+  EXPECT_THAT(ask(7), HasSubstr("200 OK"));  // 56 KB of header lines
+  std::string big = ask(1000);               // 8 MB
+  EXPECT_THAT(big, ::testing::Not(HasSubstr("200 OK"))) << big;
+  auto m = server.client()->Get("/metrics");
+  ASSERT_TRUE(m);
+  EXPECT_THAT(m->body, HasSubstr("boxwood_connections_refused_total{reason=\"head_size\"} 1"));
+  EXPECT_LT(server.rss_kb(), 200 * 1024);
+}
+
 }  // namespace
 }  // namespace boxwood
