@@ -135,21 +135,40 @@ uint64_t committed_generation(const std::string& db) {
   return std::stoull(std::string(buf, n));
 }
 
-// Returns once the store's file has changed while its rollback journal is
-// there: inside a commit, between SQLite's writing of the new pages and its
-// deleting of the journal (the moment a reader of the file alone would see the
-// new state before it is committed, or half of it). Gives up after `limit`.
+// Returns once a database file in the store's folder has changed while its
+// rollback journal is there: inside a commit, between SQLite's writing of the
+// new pages and its deleting of the journal (the moment a reader of that file
+// alone would see an edit that is not committed, or half of it). The server
+// edits a copy beside the store and renames it over the store, so the file
+// may be the copy. Gives up after `limit`.
 void kill_inside_a_commit(const std::string& db, std::chrono::seconds limit) {
   namespace fs = std::filesystem;
+  const fs::path folder = fs::path(db).parent_path();
   auto end = std::chrono::steady_clock::now() + limit;
+  std::map<std::string, fs::file_time_type> seen;  // files with a journal: time when first seen
   std::error_code ec;
-  fs::file_time_type before = fs::last_write_time(db, ec);
   while (std::chrono::steady_clock::now() < end) {
-    bool journal = fs::exists(db + "-journal", ec);
-    fs::file_time_type now = fs::last_write_time(db, ec);
-    if (journal && now != before) return;
-    if (!journal) before = now;
+    for (const auto& e : fs::directory_iterator(folder, ec)) {
+      std::string name = e.path().string();
+      if (!name.ends_with("-journal")) continue;
+      std::string file = name.substr(0, name.size() - 8);
+      fs::file_time_type t = fs::last_write_time(file, ec);
+      if (ec) continue;
+      auto [it, fresh] = seen.emplace(file, t);
+      if (!fresh && it->second != t) return;
+    }
   }
+}
+
+// A journal or an unfinished copy left in the store's folder.
+bool edit_left_behind(const std::string& db) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(fs::path(db).parent_path(), ec)) {
+    std::string name = e.path().filename().string();
+    if (name.ends_with("-journal") || name.find(".tmp-") != std::string::npos) return true;
+  }
+  return false;
 }
 
 // Kills the server while a client edits, many times: at random moments, and
@@ -185,6 +204,7 @@ TEST(ServeCrash, KillsDuringEditsServeOnlyCommittedStates) {
   ASSERT_NE(terminal, 0u);
   const std::string node = "/api/scenes/town/nodes/" + std::to_string(terminal);
 
+  std::filesystem::create_directories(d.path("truth"));
   std::mt19937 rng(16);
   std::map<uint64_t, int> material_of;  // generation -> the material its edit set
   uint64_t acknowledged = committed_generation(db);
@@ -235,24 +255,29 @@ TEST(ServeCrash, KillsDuringEditsServeOnlyCommittedStates) {
     stop = true;
     editor.join();
     server->stop();  // reaps it
-    if (std::filesystem::exists(db + "-journal")) ++hot;
+    if (edit_left_behind(db)) ++hot;
 
     // The truth, from a copy recovered by SQLite's shell.
-    std::filesystem::copy_file(db, d.path("copy.db"),
+    std::filesystem::copy_file(db, d.path("truth/copy.db"),
                                std::filesystem::copy_options::overwrite_existing);
-    std::filesystem::remove(d.path("copy.db-journal"));
+    std::filesystem::remove(d.path("truth/copy.db-journal"));
     if (std::filesystem::exists(db + "-journal"))
-      std::filesystem::copy_file(db + "-journal", d.path("copy.db-journal"));
-    uint64_t truth = committed_generation(d.path("copy.db"));
+      std::filesystem::copy_file(db + "-journal", d.path("truth/copy.db-journal"));
+    uint64_t truth = committed_generation(d.path("truth/copy.db"));
     ASSERT_GE(truth, acknowledged) << "an acknowledged edit was lost";
     ASSERT_LE(truth, acknowledged + 1) << "more than the edit in flight was committed";
     if (truth == acknowledged + 1) material_of[truth] = in_flight;
     acknowledged = truth;
   }
-  std::printf("%d kills during %d acknowledged edits, %d left a journal; last generation %llu\n",
-              kills, edits.load(), hot, static_cast<unsigned long long>(acknowledged));
+  std::printf(
+      "%d kills during %d acknowledged edits, %d left an edit unfinished; last generation %llu\n",
+      kills, edits.load(), hot, static_cast<unsigned long long>(acknowledged));
   EXPECT_GT(edits, kills) << "too few edits between kills to test anything";
   EXPECT_GT(hot, 0) << "no kill landed inside an edit";
+  int orphans = 0;
+  for (const auto& e : std::filesystem::directory_iterator(d.dir()))
+    if (e.path().filename().string().find(".tmp-") != std::string::npos) ++orphans;
+  EXPECT_LE(orphans, 1) << "each edit removes the copies killed edits left";
   ServeProcess last({"town=" + db, "--token-file", token});
   auto r = last.client()->Get("/api/scenes/town");
   ASSERT_TRUE(r);
