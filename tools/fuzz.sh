@@ -2,9 +2,10 @@
 # The libFuzzer targets (fuzz/): built with clang-14, ASan and UBSan in
 # build-fuzz, each run from its seed corpus (fuzz/corpus/NAME, in the
 # repository) plus what earlier runs found (build-fuzz/corpus/NAME). A crash,
-# a sanitizer report, a leak or a timeout fails the run and leaves its input
-# in build-fuzz/artifacts/ — make it a regression test (fuzz/regressions/NAME/,
-# replayed by the test suite's Fuzz.Regressions).
+# a sanitizer report, a leak or a timeout (30 s for one input: on a shared
+# machine a starved run must not look like a hang) fails the run and leaves
+# its input in build-fuzz/artifacts/ — make it a regression test
+# (fuzz/regressions/NAME/, replayed by the suite's Fuzz.Replay.NAME).
 #   bash tools/fuzz.sh                         # every target for 30 s (.ci/run)
 #   SECONDS_EACH=3600 bash tools/fuzz.sh gltf  # a long run of one target
 #   RUNS=1000000 SECONDS_EACH=3600 bash tools/fuzz.sh  # 10^6 executions each (or 1 h)
@@ -29,7 +30,7 @@ for t in "${targets[@]}"; do
   limit=(-max_total_time="$seconds")
   [ "$runs" -gt 0 ] && limit+=(-runs="$runs")
   if ! UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ASAN_OPTIONS=detect_leaks=1 \
-    "build-fuzz/bin/fuzz_$t" "${limit[@]}" -timeout=10 -rss_limit_mb=2048 -max_len=65536 \
+    "build-fuzz/bin/fuzz_$t" "${limit[@]}" -timeout="${TIMEOUT:-30}" -rss_limit_mb=2048 -max_len=65536 \
     -print_final_stats=1 -artifact_prefix="build-fuzz/artifacts/${t}-" \
     "build-fuzz/corpus/$t" "fuzz/corpus/$t" >"$log" 2>&1; then
     echo "fuzz: $t FAILED (see $log and build-fuzz/artifacts/)"

@@ -37,6 +37,16 @@ using nlohmann::json;
 using test::ServeProcess;
 using ::testing::HasSubstr;
 
+// Under AddressSanitizer the server's resident size also holds the
+// sanitizer's shadow memory (an eighth of what is mapped), its quarantine of
+// freed blocks (256 MB by default) and red zones around each allocation: an
+// allowance for them keeps the memory bounds meaningful in the ASan pass.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr long kSanitizerAllowanceKb = 768 * 1024;
+#else
+constexpr long kSanitizerAllowanceKb = 0;
+#endif
+
 void expect_refused_at_once(const test::TempDir& d, const std::vector<std::string>& args,
                             const std::string& what) {
   auto start = std::chrono::steady_clock::now();
@@ -104,7 +114,8 @@ TEST(ServeMemory, TilesAtManyZoomsStayUnderTheDefaultBound) {
   auto http = server.client();
   const long base_kb = 256 * 1024;
   const long bound_kb = base_kb + static_cast<long>(kDefaultCacheMB) * 1024 +
-                        static_cast<long>(ServeLimits{}.tile_cache_bytes >> 10);
+                        static_cast<long>(ServeLimits{}.tile_cache_bytes >> 10) +
+                        kSanitizerAllowanceKb;
   long peak = 0;
   for (int z = 1; z <= 5; ++z) {
     int n = 1 << z;
@@ -448,7 +459,7 @@ TEST(ServeSlowClients, AHeadPastItsByteBoundIsClosed) {
   auto m = server.client()->Get("/metrics");
   ASSERT_TRUE(m);
   EXPECT_THAT(m->body, HasSubstr("boxwood_connections_refused_total{reason=\"head_size\"} 1"));
-  EXPECT_LT(server.rss_kb(), 200 * 1024);
+  EXPECT_LT(server.rss_kb(), 200 * 1024 + kSanitizerAllowanceKb);
 }
 
 }  // namespace
