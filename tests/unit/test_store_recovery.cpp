@@ -54,7 +54,7 @@ TEST(StoreRecovery, AnInterruptedEditIsRolledBackBeforeAnyRead) {
     NodePtr n = after.nodes->get(todo.back());
     todo.pop_back();
     ++seen;
-    for (const Edge& e : n->edges) todo.push_back(e.child);
+    for (const Edge& e : n->children) todo.push_back(e.child);
   }
   EXPECT_GT(seen, 100u);
 }
