@@ -26,7 +26,7 @@ namespace {
 
 struct RenderArgs {
   std::string source, output, view, eye, look, up, size = "640x480", stats, tiles, window, trace;
-  double fov = 0, lod = 0, tol = 0.5, cache_mb = 0, band_mb = 256;
+  double fov = 0, lod = 0, tol = 0.5, cache_mb = kDefaultCacheMB, band_mb = 256;
   bool fov_given = false;  // --fov 0 is a bad value, not "no --fov"
   bool discard_expansions = false;
   std::string order = "tiles";
@@ -111,7 +111,7 @@ int run_render(const RenderArgs& a) {
     throw std::invalid_argument("--order scattered renders whole images only (not with --tiles)");
   uint64_t band_bytes = megabytes("--band-mb", a.band_mb);
   if (band_bytes == 0) throw std::invalid_argument("--band-mb must be more than 0");
-  WorkingSetOptions cache{.budget_bytes = megabytes("--cache-mb", a.cache_mb),
+  WorkingSetOptions cache{.budget_bytes = megabytes("--cache-mb", a.cache_mb, /*positive=*/true),
                           .keep_expansions = !a.discard_expansions};
   check_writable(a.output, sharded);
 
@@ -194,7 +194,9 @@ Command add_render_command(CLI::App& app) {
       ->capture_default_str();
   c->add_option("--tol", a->tol, "Subdivision tolerance of expanded surfaces, pixels")
       ->capture_default_str();
-  c->add_option("--cache-mb", a->cache_mb, "Working-set budget, MB (0: unlimited)");
+  c->add_option("--cache-mb", a->cache_mb,
+                "Working-set budget, MB (more than 0: every render is under one)")
+      ->capture_default_str();
   c->add_flag("--discard-expansions", a->discard_expansions,
               "Re-expand procedural surfaces for every ray (measures coherence)");
   c->add_option("--threads", a->threads, "Worker threads (0: all cores)");

@@ -32,7 +32,7 @@ struct ServeArgs {
   std::vector<std::string> sources;
   std::string host = "127.0.0.1", token_file, replica;
   int port = 8080;
-  double cache_mb = 0, tile_cache_mb = 64;  // as given; in bytes in options
+  double cache_mb = kDefaultCacheMB, tile_cache_mb = 64;  // as given; in bytes in options
   ServeOptions options;
 };
 
@@ -66,7 +66,7 @@ void check(ServeArgs& a) {
   const std::string& r = a.replica;
   if (r.size() > 64 || !std::all_of(r.begin(), r.end(), valid_replica_char))
     throw std::invalid_argument("--replica must be at most 64 of A-Z a-z 0-9 . _ : -");
-  a.options.cache.budget_bytes = megabytes("--cache-mb", a.cache_mb);
+  a.options.cache.budget_bytes = megabytes("--cache-mb", a.cache_mb, /*positive=*/true);
   l.tile_cache_bytes = megabytes("--tile-cache-mb", a.tile_cache_mb);
   if (a.port < 0 || a.port > 65535) throw std::invalid_argument("--port must be from 0 to 65535");
   if (l.max_renders < 1 || l.max_renders > 256)
@@ -77,6 +77,10 @@ void check(ServeArgs& a) {
     throw std::invalid_argument("--deadline must be in (0, 3600] seconds");
   if (l.http_threads < 2 || l.http_threads > 1024)
     throw std::invalid_argument("--http-threads must be from 2 to 1024");
+  if (!(l.head_deadline_s > 0 && l.head_deadline_s <= 3600))
+    throw std::invalid_argument("--head-deadline must be in (0, 3600] seconds");
+  if (l.max_client_connections < 1 || l.max_client_connections > 65536)
+    throw std::invalid_argument("--max-client-connections must be from 1 to 65536");
   if (a.options.tile_spp < 1 || a.options.tile_spp > l.max_spp)
     throw std::invalid_argument("--tile-spp must be from 1 to " + std::to_string(l.max_spp));
   if (!(a.options.tile_lod_px >= 0 && a.options.tile_lod_px <= 1e6))
@@ -103,6 +107,7 @@ int run_serve(ServeArgs a) {
   ServiceState state(registry, a.options);
   httplib::Server server;
   configure_server(server, state);
+  state.guard.install();
   int port = a.port == 0 ? server.bind_to_any_port(a.host)
                          : (server.bind_to_port(a.host, a.port) ? a.port : -1);
   if (port < 0)
@@ -147,7 +152,10 @@ Command add_serve_command(CLI::App& app) {
   c->add_option("--host", a->host, "Address to bind")->capture_default_str();
   c->add_option("--port", a->port, "Port (0: any free one, printed at start)")
       ->capture_default_str();
-  c->add_option("--cache-mb", a->cache_mb, "Working-set budget for stores, MB (0: unlimited)");
+  c->add_option("--cache-mb", a->cache_mb,
+                "Working-set budget of each scene, MB (more than 0; see docs/SERVE.md for the "
+                "service's whole memory)")
+      ->capture_default_str();
   c->add_option("--tile-cache-mb", a->tile_cache_mb, "Budget of the encoded-tile cache, MB")
       ->capture_default_str();
   c->add_option("--token-file", a->token_file,
@@ -158,6 +166,13 @@ Command add_serve_command(CLI::App& app) {
   c->add_option("--deadline", l.render_deadline_s, "Seconds a request may wait and render")
       ->capture_default_str();
   c->add_option("--http-threads", l.http_threads, "Connection worker threads")
+      ->capture_default_str();
+  c->add_option("--head-deadline", l.head_deadline_s,
+                "Seconds a connection has to send each request head (from its accept or its "
+                "previous answer)")
+      ->capture_default_str();
+  c->add_option("--max-client-connections", l.max_client_connections,
+                "Open connections one client address may hold; more are 429 at once")
       ->capture_default_str();
   c->add_option("--tile-spp", a->options.tile_spp, "Samples per pixel of tiles")
       ->capture_default_str();

@@ -12,6 +12,13 @@ namespace boxwood {
 // Before the server binds: socket options apply to the listening socket.
 void configure_server(httplib::Server& server, ServiceState& state);
 
+// The checks every request's head passes before cpp-httplib reads a body or a
+// route sees it (methods, Content-Length, Transfer-Encoding, Range, ...):
+// Handled with the refusal in `res`, or Unhandled to go on.
+httplib::Server::HandlerResponse check_request_head(const ServeLimits& limits,
+                                                    const httplib::Request& req,
+                                                    httplib::Response& res);
+
 // Every answer names this server in X-Boxwood-Replica: behind a load
 // balancer, which replica made it. Only [A-Za-z0-9._:-] (checked by the caller).
 void name_replica(httplib::Server& server, const std::string& name);

@@ -17,6 +17,7 @@ PACKAGES=(
   libembree-dev  # bench/boxwood_mesh_race only
   nginx slurm-wlm munge iproute2 curl  # deployment tests and benches: replicas behind nginx, a Slurm cluster of one node
   podman mmdebstrap  # docker/build-image.sh only (the container image, built without a registry)
+  clang-14 libclang-rt-14-dev  # tools/fuzz.sh: libFuzzer, ASan and UBSan runtimes
 )
 
 missing=()
