@@ -286,8 +286,13 @@ TEST(ServeCrash, KillsDuringEditsServeOnlyCommittedStates) {
   EXPECT_GT(edits, kills) << "too few edits between kills to test anything";
   EXPECT_GT(hot, 0) << "no kill landed inside an edit";
   int orphans = 0;
-  for (const auto& e : std::filesystem::directory_iterator(d.dir()))
-    if (e.path().filename().string().find(".tmp-") != std::string::npos) ++orphans;
+  // A copy killed inside its commit leaves its SQLite journal beside it: one
+  // orphan, two files.
+  for (const auto& e : std::filesystem::directory_iterator(d.dir())) {
+    std::string name = e.path().filename().string();
+    bool journal = name.ends_with("-journal") || name.ends_with("-wal") || name.ends_with("-shm");
+    if (name.find(".tmp-") != std::string::npos && !journal) ++orphans;
+  }
   EXPECT_LE(orphans, 1) << "each edit removes the copies killed edits left";
   ServeProcess last({"town=" + db, "--token-file", token});
   auto r = last.client()->Get("/api/scenes/town");
