@@ -1,7 +1,8 @@
 add_library(boxwood_core
   affine.cpp box.cpp builder.cpp camera.cpp effect_plan.cpp graph_stats.cpp image.cpp
   node.cpp reference.cpp render.cpp shade.cpp terminal.cpp trace.cpp
-  bezier.cpp expander.cpp gather.cpp patch_expander.cpp polygon.cpp tree_expander.cpp vdb_leaf.cpp
+  bezier.cpp expander.cpp gather.cpp patch_expander.cpp patch_piece.cpp patch_search.cpp
+  polygon.cpp tree_expander.cpp vdb_leaf.cpp
   vdb_fog.cpp)
 boxwood_target(boxwood_core)
 target_link_libraries(boxwood_core PUBLIC boxwood_base TBB::tbb Threads::Threads)

@@ -63,6 +63,15 @@ Vec3 evaluate(const BezierPatch& b, double u, double v) {
   return combine(b, wu, wv);
 }
 
+SurfacePoint evaluate_derivatives(const BezierPatch& b, double u, double v) {
+  double wu[4], wv[4], du[4], dv[4];
+  bernstein(u, wu);
+  bernstein(v, wv);
+  bernstein_derivative(u, du);
+  bernstein_derivative(v, dv);
+  return {combine(b, wu, wv), combine(b, du, wv), combine(b, wu, dv)};
+}
+
 Vec3 patch_normal(const BezierPatch& b, double u, double v) {
   // Step inwards from a collapsed edge until the tangents span a plane.
   for (double step : {0.0, 1e-4, 1e-3, 1e-2}) {
@@ -83,6 +92,10 @@ std::array<BezierPatch, 4> split4(const BezierPatch& b) {
   auto u = split2(b, true);
   auto lo = split2(u[0], false), hi = split2(u[1], false);
   return {lo[0], lo[1], hi[0], hi[1]};
+}
+
+BezierPatch quarter(const BezierPatch& b, int q) {
+  return split2(split2(b, true)[static_cast<size_t>(q / 2)], false)[static_cast<size_t>(q % 2)];
 }
 
 OrientedBox fit_box(const BezierPatch& b) {
@@ -111,6 +124,17 @@ OrientedBox fit_box(const BezierPatch& b) {
   box.to_frame = *Affine::from_basis(x, y, z, origin).inverse();
   box.half = (hi - lo) * 0.5;
   return box;
+}
+
+double bilinear_deviation(const BezierPatch& b) {
+  Vec3 c00 = b.at(0, 0), c10 = b.at(3, 0), c01 = b.at(0, 3), c11 = b.at(3, 3);
+  double d2 = 0;
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) {
+      Vec3 e = b.at(i, j) - bilinear(c00, c10, c01, c11, i / 3.0, j / 3.0);
+      d2 = std::max(d2, dot(e, e));
+    }
+  return std::sqrt(d2);
 }
 
 BezierPatch transformed(const BezierPatch& b, const Affine& a) {

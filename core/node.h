@@ -99,6 +99,10 @@ class NodeSource {
   // The expansion of a deferred node (itself an interior or terminal node);
   // `id` is the key it may be cached under (derived_id for inline children).
   virtual NodePtr expand(NodeId id, const Node& deferred);
+  // Whether expansions are kept for later rays, so that a search may hold on
+  // to one across rays; when not, each ray must expand its own (the baseline
+  // of --discard-expansions, and of a source with no working set).
+  virtual bool keeps_expansions() const { return false; }
   virtual CacheCounters cache_counters() const { return {}; }
 };
 

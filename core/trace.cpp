@@ -6,6 +6,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "core/expander.h"
 #include "core/vdb_fog.h"
 
 namespace boxwood {
@@ -145,10 +146,49 @@ Tracer::Reached Tracer::reach_child(const Node& node, const Candidate& c, double
     *child = &node.inline_children[c.edge];
   }
   if ((*child)->kind != NodeKind::Deferred) return Reached::Node;
+  if ((*child)->expander == kExpanderBezier) return Reached::Patch;
   if (tol_px > 0 && size < tol_px * footprint) return Reached::PointBox;
   *hold = scene_.nodes->expand(e.child, **child);
   *child = hold->get();
   return Reached::Node;
+}
+
+PatchRay Tracer::patch_ray(const Candidate& c, double tmin, double tmax, const Footprint& fp,
+                           const Frame& f, uint64_t exclude) const {
+  PatchRay pr;
+  pr.ray = c.ray;
+  pr.tmin = tmin;
+  pr.tmax = tmax;
+  pr.t_enter = c.t0;
+  pr.width0 = fp.width0;
+  pr.spread = fp.spread;
+  pr.lod_px = fp.lod_px;
+  pr.tol_px = fp.tol_px;
+  pr.path = f.path;
+  pr.exclude = exclude;
+  return pr;
+}
+
+void Tracer::count_patch(RayType type, int depth, const PatchCounts& pc) {
+  counters_.box_tests[static_cast<int>(type)] += pc.box_tests;
+  counters_.nodes_visited[static_cast<int>(type)] += pc.visits;
+  counters_.max_depth = std::max(counters_.max_depth, depth + pc.max_depth);
+}
+
+void Tracer::nearest_patch(NearestSearch& s, const Node& patch, NodeId id, const Candidate& c,
+                           const Frame& f, int depth) {
+  PatchHit h;
+  PatchCounts pc;
+  bool hit = patches_.nearest(*scene_.nodes, id, patch,
+                              patch_ray(c, s.tmin, s.tmax, s.fp, f, s.exclude), &h, pc);
+  count_patch(s.type, depth, pc);
+  if (!hit) return;
+  if (h.summary) {
+    record_summary(s, h.t, f, depth + h.depth, {h.normal, patch.summary.albedo, 1.0},
+                   h.uncertainty);
+    return;
+  }
+  record_surface(s, h.t, f, depth + h.depth, patch, {h.normal, h.normal, h.uncertainty, h.surface});
 }
 
 void Tracer::record_surface(NearestSearch& s, double t, const Frame& f, int depth, const Node& n,
@@ -234,7 +274,12 @@ void Tracer::nearest_below(NearestSearch& s, const Node& node, const Ray& r, con
     }
     NodePtr hold;
     const Node* child;
-    if (reach_child(node, c, size, footprint, s.fp.tol_px, &hold, &child) == Reached::PointBox) {
+    Reached how = reach_child(node, c, size, footprint, s.fp.tol_px, &hold, &child);
+    if (how == Reached::Patch) {
+      nearest_patch(s, *child, e.child, c, cf, depth + 1);
+      continue;
+    }
+    if (how == Reached::PointBox) {
       if (cf.path != s.exclude && c.t0 > s.tmin) {
         Vec3 n = child->summary.normal;
         record_surface(s, c.t0, cf, depth + 1, *child, {n, n, size, cf.path});
@@ -277,7 +322,21 @@ void Tracer::any_below(AnySearch& s, const Node& node, const Ray& r, const Frame
     double footprint = s.fp.width0 + s.fp.spread * std::max(c.t0, 0.0);
     NodePtr hold;
     const Node* child;
-    if (reach_child(node, c, size, footprint, s.fp.tol_px, &hold, &child) == Reached::PointBox) {
+    Reached how = reach_child(node, c, size, footprint, s.fp.tol_px, &hold, &child);
+    if (how == Reached::Patch) {
+      // An opaque patch stops the light at its first piece; a transparent
+      // one attenuates it at every piece the ray meets.
+      PatchCounts pc;
+      bool opaque = child->material >= scene_.materials.size() ||
+                    scene_.materials[child->material].transmit == 0;
+      int n = patches_.crossings(*scene_.nodes, e.child, *child,
+                                 patch_ray(c, s.tmin, s.tmax, s.fp, cf, s.exclude), opaque ? 1 : 64,
+                                 pc);
+      count_patch(s.type, depth + 1, pc);
+      for (int k = 0; k < n && !s.done(); ++k) attenuate(s, *child);
+      continue;
+    }
+    if (how == Reached::PointBox) {
       if (cf.path != s.exclude && c.t0 > s.tmin) attenuate(s, *child);
       continue;
     }

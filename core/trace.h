@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "core/gather.h"
+#include "core/patch_search.h"
 #include "core/scene.h"
 #include "core/terminal.h"
 
@@ -107,9 +108,16 @@ class Tracer {
   void count_visit(RayType type, int depth);
   size_t gather(RayType type, const Node& node, const Ray& r, double tmin, double tmax,
                 bool sorted);
-  enum class Reached { Node, PointBox };
+  // A patch is searched by its own code (core/patch_search.h).
+  enum class Reached { Node, PointBox, Patch };
   Reached reach_child(const Node& node, const Candidate& c, double size, double footprint,
                       double tol_px, NodePtr* hold, const Node** child);
+
+  PatchRay patch_ray(const Candidate& c, double tmin, double tmax, const Footprint& fp,
+                     const Frame& f, uint64_t exclude) const;
+  void nearest_patch(NearestSearch& s, const Node& patch, NodeId id, const Candidate& c,
+                     const Frame& f, int depth);
+  void count_patch(RayType type, int depth, const PatchCounts& pc);
 
   void record_surface(NearestSearch& s, double t, const Frame& f, int depth, const Node& n,
                       const TerminalSurface& at);
@@ -123,6 +131,7 @@ class Tracer {
   TraceCounters& counters_;
   bool volumes_ = false;
   std::vector<Candidate> scratch_;
+  PatchSearch patches_;
 };
 
 }  // namespace boxwood

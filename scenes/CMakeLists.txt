@@ -14,7 +14,7 @@ find_package(TinyGLTF CONFIG REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 target_sources(boxwood_scenes PRIVATE mesh.cpp mesh_obj.cpp mesh_gltf.cpp
   mesh_faces.cpp mesh_build.cpp mesh_definition.cpp principal_axes.cpp
-  auto_hierarchy.cpp auto_share.cpp icosphere.cpp)
+  auto_hierarchy.cpp auto_share.cpp icosphere.cpp patch_set.cpp)
 target_link_libraries(boxwood_scenes PRIVATE tinyobjloader::tinyobjloader_double TinyGLTF::TinyGLTF
   PkgConfig::STB)
 

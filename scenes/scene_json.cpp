@@ -9,11 +9,11 @@
 
 #include "base/paths.h"
 #include "core/graph_stats.h"
-#include "core/patch_expander.h"
 #include "core/tree_expander.h"
 #include "scenes/bpt.h"
 #include "scenes/city.h"
 #include "scenes/mesh_definition.h"
+#include "scenes/patch_set.h"
 #include "scenes/teapot_data.h"
 #include "scenes/vdb_import.h"
 
@@ -293,11 +293,7 @@ Part SceneReader::build(const json& def, const std::string& w) {
       auto patches = file == "builtin:teapot"
                          ? parse_bpt(kTeapotBpt, "builtin:teapot")
                          : read_bpt_file(path_in(base_dir_, file));
-      register_patch_expander();
-      uint32_t m = material_of(def, w);
-      std::vector<Placed> placed;
-      for (const BezierPatch& b : patches) placed.push_back({add_patch(*builder_, b, m), {}});
-      return builder_->group(placed);
+      return add_patch_set(*builder_, patches, material_of(def, w));
     }
     if (type == "tree") {
       only_keys(def, w, {"type", "seed", "depth", "bark", "leaf"});

@@ -62,6 +62,7 @@ class WorkingSet final : public NodeSource {
   // Cached under `id` (derived_id for inline children): expanding again after
   // an eviction makes the same nodes, expanders being pure functions.
   NodePtr expand(NodeId id, const Node& deferred) override;
+  bool keeps_expansions() const override { return keep_expansions_; }
   CacheCounters cache_counters() const override;
 
   // What a block counts against the budget: its nodes (node_bytes) and the

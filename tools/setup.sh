@@ -14,6 +14,7 @@ PACKAGES=(
   jq  # bench/store_bench.sh reads the stats JSON
   libtinyobjloader-dev libtinygltf-dev libstb-dev  # mesh import (stb_image for tinygltf's header)
   libembree-dev  # bench/boxwood_mesh_race only
+  povray  # bench/run_povray_race.sh: the bicubic-patch race
 )
 
 missing=()

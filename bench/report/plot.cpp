@@ -67,9 +67,10 @@ std::string gnuplot_script(const Table& table, const PlotSpec& spec, const std::
                                         " with linespoints lw 2 pt 7 ps 1.2 title " +
                                         quoted(spec.series[i].title);
   if (!spec.label.empty())
-    s += ", \\\n     $data using " + x + ":" + col(spec.series[0].y) + ":(sprintf(" +
-         quoted(spec.label_prefix + "%g") + ", $" + col(spec.label) +
-         ")) with labels offset char 1,char 0.8 left notitle";
+    for (size_t i = 0; i < (spec.label_all ? spec.series.size() : 1); ++i)
+      s += ", \\\n     $data using " + x + ":" + col(spec.series[i].y) + ":(sprintf(" +
+           quoted(spec.label_prefix + "%g") + ", $" + col(spec.label) +
+           ")) with labels offset char 1,char 0.8 left notitle";
   return s + "\n";
 }
 

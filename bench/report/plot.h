@@ -20,6 +20,7 @@ struct PlotSpec {
   // When set, each point of the first series is labelled "<label_prefix><value>"
   // with the value of this column (say, the rung of a ladder).
   std::string label, label_prefix;
+  bool label_all = false;  // label the points of every series, not only the first's
   bool logx = false, logy = false;
   bool integer_xtics = false;  // one tic at each row's x (thread counts)
 };

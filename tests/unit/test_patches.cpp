@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <numbers>
 #include <set>
 
@@ -183,8 +184,25 @@ TEST(Patches, ExpandsOnlyPatchesTheRaysPierce) {
   Scene s = teapot_only();
   auto rec = std::make_shared<RecordingSource>(s.nodes);
   s.nodes = rec;
-  NodePtr root = s.nodes->get(s.root.child);
-  ASSERT_EQ(root->edges.size(), 32u);
+  // The patches, wherever the set's hierarchy of boxes put them, each with
+  // the map from the world into its frame.
+  struct PatchEdge {
+    Edge e;
+    Affine world_to_patch;
+  };
+  std::vector<PatchEdge> patches;
+  std::function<void(NodeId, const Affine&)> walk = [&](NodeId id, const Affine& to_node) {
+    NodePtr n = s.nodes->get(id);
+    for (const Edge& e : n->edges) {
+      Affine to_child = compose(e.to_child, to_node);
+      if (s.nodes->get(e.child)->kind == NodeKind::Deferred)
+        patches.push_back({e, to_child});
+      else
+        walk(e.child, to_child);
+    }
+  };
+  walk(s.root.child, s.root.to_child);
+  ASSERT_EQ(patches.size(), 32u);
   const View& v = view(s, "spout");
   const int w = 96, h = 96;
   Camera cam = Camera::from_view(v, w, h);
@@ -195,8 +213,9 @@ TEST(Patches, ExpandsOnlyPatchesTheRaysPierce) {
       tracer.nearest(RayType::Primary, cam.ray(i + 0.5, j + 0.5), 0, kInfinity,
                      Footprint{0, cam.pixel_spread(), 0, 0.5});
   // A patch whose box projects entirely outside the image cannot be pierced.
-  auto in_view = [&](const Edge& e) {
-    Affine to_world = *compose(e.to_child, s.root.to_child).inverse();
+  auto in_view = [&](const PatchEdge& p) {
+    const Edge& e = p.e;
+    Affine to_world = *p.world_to_patch.inverse();
     double lo_x = kInfinity, hi_x = -kInfinity, lo_y = kInfinity, hi_y = -kInfinity;
     for (int c = 0; c < 8; ++c) {
       Vec3 corner{(c & 1 ? 1 : -1) * e.child_half.x, (c & 2 ? 1 : -1) * e.child_half.y,
@@ -211,8 +230,8 @@ TEST(Patches, ExpandsOnlyPatchesTheRaysPierce) {
     return hi_x >= -1 && lo_x <= 1 && hi_y >= -1 && lo_y <= 1;
   };
   int visible = 0, expanded = 0;
-  for (const Edge& e : root->edges) {
-    bool vis = in_view(e), exp = rec->expanded.count(e.child) > 0;
+  for (const PatchEdge& p : patches) {
+    bool vis = in_view(p), exp = rec->expanded.count(p.e.child) > 0;
     visible += vis;
     expanded += exp;
     EXPECT_TRUE(vis || !exp) << "a patch outside the view was expanded";
@@ -233,7 +252,8 @@ TEST(Patches, SameImageWhateverTheBudgetThreadsOrKeeping) {
   rs.height = 72;
   auto render_with = [&](uint64_t budget, int threads, bool keep, CacheCounters* cache) {
     Scene s = base;
-    s.nodes = std::make_shared<WorkingSet>(base.nodes, WorkingSetOptions{.budget_bytes = budget, .keep_expansions = keep});
+    s.nodes = std::make_shared<WorkingSet>(
+        base.nodes, WorkingSetOptions{.budget_bytes = budget, .keep_expansions = keep});
     rs.threads = threads;
     RenderResult r = render(s, view(s, "default"), rs);
     *cache = s.nodes->cache_counters();
@@ -243,7 +263,8 @@ TEST(Patches, SameImageWhateverTheBudgetThreadsOrKeeping) {
   auto reference = render_with(0, 1, true, &whole);
   EXPECT_GT(whole.expansions, 100u);
   EXPECT_EQ(whole.evictions, 0u);
-  EXPECT_EQ(render_with(64 << 10, 2, true, &tiny), reference);
+  // About two expansions' worth: every new one evicts.
+  EXPECT_EQ(render_with(2 << 10, 2, true, &tiny), reference);
   EXPECT_LT(tiny.budget_bytes, whole.peak_bytes / 10);
   EXPECT_GT(tiny.evictions, 0u);
   EXPECT_GT(tiny.expansions, whole.expansions);  // evicted branches are grown again

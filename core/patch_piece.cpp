@@ -1,0 +1,169 @@
+#include "core/patch_piece.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace boxwood {
+
+namespace {
+
+struct Flat2 {
+  double x = 0, y = 0;
+};
+Flat2 operator+(Flat2 a, Flat2 b) {
+  return {a.x + b.x, a.y + b.y};
+}
+Flat2 operator-(Flat2 a, Flat2 b) {
+  return {a.x - b.x, a.y - b.y};
+}
+Flat2 operator*(Flat2 a, double s) {
+  return {a.x * s, a.y * s};
+}
+double dot2(Flat2 a, Flat2 b) {
+  return a.x * b.x + a.y * b.y;
+}
+double cross2(Flat2 a, Flat2 b) {
+  return a.x * b.y - a.y * b.x;
+}
+
+// Coordinates across the ray: a point is slid along the ray's direction onto
+// the plane through its origin normal to its major axis k, so the ray itself
+// is (0, 0) and meeting it is two equations in (u, v).
+struct Across {
+  int k = 0, i = 1, j = 2;
+  double si = 0, sj = 0;  // d_i / d_k, d_j / d_k
+  Vec3 o;
+
+  explicit Across(const Ray& r) : o(r.o) {
+    Vec3 a = abs(r.d);
+    k = a.x >= a.y ? (a.x >= a.z ? 0 : 2) : (a.y >= a.z ? 1 : 2);
+    i = (k + 1) % 3;
+    j = (k + 2) % 3;
+    si = r.d[i] / r.d[k];
+    sj = r.d[j] / r.d[k];
+  }
+  Flat2 vector(Vec3 v) const { return {v[i] - v[k] * si, v[j] - v[k] * sj}; }
+  Flat2 point(Vec3 p) const { return vector(p - o); }
+};
+
+double clamp01(double x) {
+  return std::min(1.0, std::max(0.0, x));
+}
+
+}  // namespace
+
+bool intersect_surface(const BezierPatch& surface, const FlatPiece& piece, double u, double v,
+                       const Ray& r, double tmin, double tmax, double precision, PieceHit* hit) {
+  const double u0 = piece.u0, v0 = piece.v0, w = piece.w;
+  Across x(r);
+  if (!(std::fabs(r.d[x.k]) > 0)) return false;
+  double uu = u0 + w * u, vv = v0 + w * v;
+  constexpr int kIterations = 8;
+  for (int it = 0;; ++it) {
+    SurfacePoint s = evaluate_derivatives(surface, uu, vv);
+    Flat2 g = x.point(s.p);
+    if (std::fabs(g.x) <= precision && std::fabs(g.y) <= precision) {
+      // Inside the piece's own square (with a hair of overlap, so that a ray
+      // along a seam between two such pieces is not lost between them).
+      double eps = 1e-9 * w;
+      if (uu < u0 - eps || uu > u0 + w + eps || vv < v0 - eps || vv > v0 + w + eps) return false;
+      double t = (s.p[x.k] - r.o[x.k]) / r.d[x.k];
+      if (!(t >= tmin && t <= tmax)) return false;
+      *hit = {t, std::min(u0 + w, std::max(u0, uu)), std::min(v0 + w, std::max(v0, vv))};
+      return true;
+    }
+    if (it == kIterations) return false;
+    Flat2 su = x.vector(s.du), sv = x.vector(s.dv);
+    double det = cross2(su, sv);
+    if (!(std::fabs(det) > 0)) return false;
+    double du = -(sv.y * g.x - sv.x * g.y) / det, dv = -(su.x * g.y - su.y * g.x) / det;
+    // Steps of at most half the piece: a ray that misses the surface sends
+    // Newton away rather than through it.
+    double step = std::max(std::fabs(du), std::fabs(dv)), limit = 0.5 * w;
+    if (!(step <= limit)) {
+      if (!std::isfinite(step)) return false;
+      du *= limit / step;
+      dv *= limit / step;
+    }
+    uu += du;
+    vv += dv;
+    if (uu < u0 - w || uu > u0 + 2 * w || vv < v0 - w || vv > v0 + 2 * w) return false;
+  }
+}
+
+PieceMeet intersect_piece(const FlatPiece& p, const Ray& r, double tmin, double tmax,
+                          PieceHit* hit) {
+  Across x(r);
+  if (!(std::fabs(r.d[x.k]) > 0)) return PieceMeet::Miss;
+  Vec3 eu0 = p.c10 - p.c00, eu1 = p.c11 - p.c01, ev0 = p.c01 - p.c00, ev1 = p.c11 - p.c10;
+  double lu2 = std::max(dot(eu0, eu0), dot(eu1, eu1)), lv2 = std::max(dot(ev0, ev0), dot(ev1, ev1));
+  // The corners are stored as floats in their sub-patch's frame: neighbours
+  // computed in other frames may disagree by this much.
+  double slack = 1e-6 * std::sqrt(std::max(lu2, lv2));
+  Vec3 n = cross(p.c11 - p.c00, p.c01 - p.c10);
+  double dd = dot(r.d, r.d), nn = dot(n, n), dn = dot(r.d, n);
+  double sin2 = nn > 0 ? dn * dn / (dd * nn) : 0;
+  double skirt = kInfinity;
+  if (sin2 > 0) skirt = p.deviation * (1 + std::sqrt(std::max(0.0, 1 - sin2) / sin2)) + slack;
+  bool grazing = !(skirt * skirt <= kGrazingSkirt * kGrazingSkirt * std::min(lu2, lv2));
+
+  // The bilinear patch across the ray: a + u·b + v·c + u·v·e = (0, 0), a
+  // quadratic in v once u is eliminated.
+  Flat2 q00 = x.point(p.c00), q10 = x.point(p.c10), q01 = x.point(p.c01), q11 = x.point(p.c11);
+  Flat2 a = q00, b = q10 - q00, c = q01 - q00, e = q11 - q10 - q01 + q00;
+  double qa = cross2(c, e), qb = cross2(a, e) + cross2(c, b), qc = cross2(a, b);
+  double roots[2];
+  int nroots = 0;
+  if (qa == 0) {
+    if (qb != 0) roots[nroots++] = -qc / qb;
+  } else {
+    double disc = qb * qb - 4 * qa * qc;
+    if (disc >= 0) {
+      double s = -0.5 * (qb + std::copysign(std::sqrt(disc), qb));
+      roots[nroots++] = s / qa;
+      if (s != 0) roots[nroots++] = qc / s;
+    }
+  }
+  Vec3 twist = p.c00 - p.c10 - p.c01 + p.c11;
+  double best_t = kInfinity, best_u = 0.5, best_v = 0.5;
+  bool start_found = false;
+  for (int k = 0; k < nroots; ++k) {
+    double v = roots[k];
+    Flat2 den = b + e * v;
+    double den2 = dot2(den, den);
+    if (!std::isfinite(v) || !(den2 > 0)) continue;
+    double u = -dot2(a + c * v, den) / den2;
+    if (grazing) {
+      // A start for Newton near the piece.
+      if (!start_found && u > -1 && u < 2 && v > -1 && v < 2) {
+        best_u = std::min(1.25, std::max(-0.25, u));
+        best_v = std::min(1.25, std::max(-0.25, v));
+        start_found = true;
+      }
+      continue;
+    }
+    if (u < 0 || u > 1 || v < 0 || v > 1) {
+      // On the skirt? Its width in parameter units where the ray crosses.
+      double lu_here = length(eu0 + twist * v), lv_here = length(ev0 + twist * u);
+      double mu = lu_here > 0 ? skirt / lu_here : kInfinity;
+      double mv = lv_here > 0 ? skirt / lv_here : kInfinity;
+      if (u < -mu || u > 1 + mu || v < -mv || v > 1 + mv) continue;
+    }
+    Vec3 at = bilinear(p.c00, p.c10, p.c01, p.c11, u, v);
+    double t = (at[x.k] - r.o[x.k]) / r.d[x.k];
+    if (!(t >= tmin && t <= tmax) || t >= best_t) continue;
+    best_t = t;
+    best_u = clamp01(u);
+    best_v = clamp01(v);
+  }
+  if (grazing) {
+    hit->u = best_u;
+    hit->v = best_v;
+    return PieceMeet::Grazing;
+  }
+  if (best_t == kInfinity) return PieceMeet::Miss;
+  *hit = {best_t, p.u0 + p.w * best_u, p.v0 + p.w * best_v};
+  return PieceMeet::Hit;
+}
+
+}  // namespace boxwood
