@@ -11,9 +11,9 @@
 #include <stdexcept>
 #include <thread>
 
-#include "scenes/builtin.h"
 #include "cmd/commands.h"
 #include "frontend/parse_values.h"
+#include "scenes/builtin.h"
 #include "service/http_service.h"
 
 namespace boxwood {
@@ -142,6 +142,8 @@ Command add_serve_command(CLI::App& app) {
   c->add_option("--lod", a->options.tile_lod_px, "Resolution clipping of tiles, pixels (0: exact)")
       ->capture_default_str();
   c->add_option("--leaflet-dir", a->options.leaflet_dir, "Where libjs-leaflet's files are")
+      ->capture_default_str();
+  c->add_option("--chartjs-dir", a->options.chartjs_dir, "Where libjs-chart.js's files are")
       ->capture_default_str();
   c->footer("Limits: request bodies " + std::to_string(l.max_body_bytes) + " bytes, images " +
             std::to_string(l.max_image_side) + " px a side and " +
