@@ -15,6 +15,7 @@
 #include "frontend/stats_json.h"
 #include "imageio/image_io.h"
 #include "store/access_trace_file.h"
+#include "store/working_set.h"
 
 namespace boxwood {
 
@@ -22,7 +23,7 @@ namespace {
 
 struct RenderArgs {
   std::string source, output, view, eye, look, up, size = "640x480", stats, tiles, window, trace;
-  double fov = 0, lod = 0, tol = 0.5, cache_mb = 0;
+  double fov = 0, lod = 0, tol = 0.5, cache_mb = kDefaultBudgetMB;
   bool fov_given = false;  // --fov 0 is a bad value, not "no --fov"
   bool discard_expansions = false;
   std::string order = "tiles";
@@ -143,7 +144,8 @@ Command add_render_command(CLI::App& app) {
       ->capture_default_str();
   c->add_option("--tol", a->tol, "Subdivision tolerance of expanded surfaces, pixels")
       ->capture_default_str();
-  c->add_option("--cache-mb", a->cache_mb, "Working-set budget, MB (0: unlimited)");
+  c->add_option("--cache-mb", a->cache_mb, "Working-set budget, MB (0: unlimited)")
+      ->capture_default_str();
   c->add_flag("--discard-expansions", a->discard_expansions,
               "Re-expand procedural surfaces for every ray (measures coherence)");
   c->add_option("--threads", a->threads, "Worker threads (0: all cores)");

@@ -15,6 +15,7 @@
 #include "frontend/parse_values.h"
 #include "scenes/builtin.h"
 #include "service/http_service.h"
+#include "store/working_set.h"
 
 namespace boxwood {
 
@@ -24,7 +25,7 @@ struct ServeArgs {
   std::vector<std::string> sources;
   std::string host = "127.0.0.1", token_file;
   int port = 8080;
-  double cache_mb = 0, tile_cache_mb = 64;  // as given; in bytes in options
+  double cache_mb = kDefaultBudgetMB, tile_cache_mb = 64;  // as given; in bytes in options
   ServeOptions options;
 };
 
@@ -125,7 +126,9 @@ Command add_serve_command(CLI::App& app) {
   c->add_option("--host", a->host, "Address to bind")->capture_default_str();
   c->add_option("--port", a->port, "Port (0: any free one, printed at start)")
       ->capture_default_str();
-  c->add_option("--cache-mb", a->cache_mb, "Working-set budget for stores, MB (0: unlimited)");
+  c->add_option("--cache-mb", a->cache_mb,
+                "Working-set budget of each source (stored nodes, expansions), MB (0: unlimited)")
+      ->capture_default_str();
   c->add_option("--tile-cache-mb", a->tile_cache_mb, "Budget of the encoded-tile cache, MB")
       ->capture_default_str();
   c->add_option("--token-file", a->token_file,

@@ -44,6 +44,10 @@ std::vector<BlockAccess> AccessTrace::accesses() const {
   return out;
 }
 
+bool access_tracing() {
+  return current.out != nullptr;
+}
+
 void note_access(BlockKind kind, uint64_t block, uint64_t bytes) {
   if (!current.out) return;
   std::vector<BlockAccess>& out = *current.out;

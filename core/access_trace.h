@@ -47,5 +47,8 @@ class AccessTrace {
 
 // Records an access of the calling thread's current pixel, if it is tracing.
 void note_access(BlockKind kind, uint64_t block, uint64_t bytes);
+// Whether the calling thread is tracing (so that a caller may skip working
+// out what note_access would be given).
+bool access_tracing();
 
 }  // namespace boxwood

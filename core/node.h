@@ -103,6 +103,12 @@ class NodeSource {
   // to one across rays; when not, each ray must expand its own (the baseline
   // of --discard-expansions, and of a source with no working set).
   virtual bool keeps_expansions() const { return false; }
+  // A search holding on to an expansion across rays (core/patch_search.h)
+  // reports each access it served itself, so that the access trace records it
+  // as though it had come through expand(); add_reuses() then adds them to
+  // the hit count, in one step per search.
+  virtual void note_reuse(NodeId /*id*/, const Node& /*expansion*/) {}
+  virtual void add_reuses(uint64_t /*n*/) {}
   virtual CacheCounters cache_counters() const { return {}; }
 };
 

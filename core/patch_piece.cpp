@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 namespace boxwood {
 
@@ -50,15 +51,13 @@ double clamp01(double x) {
   return std::min(1.0, std::max(0.0, x));
 }
 
-}  // namespace
-
-bool intersect_surface(const BezierPatch& surface, const FlatPiece& piece, double u, double v,
-                       const Ray& r, double tmin, double tmax, double precision, PieceHit* hit) {
+// Newton from (u, v) of the piece's [0, 1]²: the hit inside the piece's
+// square, if it converges to one.
+bool newton(const BezierPatch& surface, const FlatPiece& piece, double u, double v, const Ray& r,
+            const Across& x, double tmin, double tmax, double precision, PieceHit* hit) {
   const double u0 = piece.u0, v0 = piece.v0, w = piece.w;
-  Across x(r);
-  if (!(std::fabs(r.d[x.k]) > 0)) return false;
   double uu = u0 + w * u, vv = v0 + w * v;
-  constexpr int kIterations = 8;
+  constexpr int kIterations = 10;
   for (int it = 0;; ++it) {
     SurfacePoint s = evaluate_derivatives(surface, uu, vv);
     Flat2 g = x.point(s.p);
@@ -77,9 +76,9 @@ bool intersect_surface(const BezierPatch& surface, const FlatPiece& piece, doubl
     double det = cross2(su, sv);
     if (!(std::fabs(det) > 0)) return false;
     double du = -(sv.y * g.x - sv.x * g.y) / det, dv = -(su.x * g.y - su.y * g.x) / det;
-    // Steps of at most half the piece: a ray that misses the surface sends
-    // Newton away rather than through it.
-    double step = std::max(std::fabs(du), std::fabs(dv)), limit = 0.5 * w;
+    // Steps of at most a quarter of the piece: a ray that misses the surface
+    // sends Newton away rather than through it.
+    double step = std::max(std::fabs(du), std::fabs(dv)), limit = 0.25 * w;
     if (!(step <= limit)) {
       if (!std::isfinite(step)) return false;
       du *= limit / step;
@@ -89,6 +88,24 @@ bool intersect_surface(const BezierPatch& surface, const FlatPiece& piece, doubl
     vv += dv;
     if (uu < u0 - w || uu > u0 + 2 * w || vv < v0 - w || vv > v0 + 2 * w) return false;
   }
+}
+
+}  // namespace
+
+bool intersect_surface(const BezierPatch& surface, const FlatPiece& piece, double u, double v,
+                       const Ray& r, double tmin, double tmax, double precision, PieceHit* hit) {
+  Across x(r);
+  if (!(std::fabs(r.d[x.k]) > 0)) return false;
+  // From the flat piece's hit; where the surface curls (a rim), Newton may
+  // go from there to the ray's other crossing, outside the piece: then from
+  // the piece's centre and the centres of its quarters. The first that lands
+  // inside the square is kept, so the result depends only on the ray and the
+  // piece.
+  if (newton(surface, piece, u, v, r, x, tmin, tmax, precision, hit)) return true;
+  for (const auto& [su, sv] : {std::pair{0.5, 0.5}, std::pair{0.25, 0.25}, std::pair{0.75, 0.25},
+                               std::pair{0.25, 0.75}, std::pair{0.75, 0.75}})
+    if (newton(surface, piece, su, sv, r, x, tmin, tmax, precision, hit)) return true;
+  return false;
 }
 
 PieceMeet intersect_piece(const FlatPiece& p, const Ray& r, double tmin, double tmax,

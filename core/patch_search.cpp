@@ -85,15 +85,35 @@ struct PatchSearch::Query {
   bool done() const { return any && found >= limit; }
 };
 
+PatchSearch::~PatchSearch() {
+  flush_reuses();
+}
+
+void PatchSearch::flush_reuses() {
+  if (source_ && reuses_) source_->add_reuses(reuses_);
+  reuses_ = 0;
+}
+
 void PatchSearch::begin(NodeSource& nodes) {
+  if (source_ != &nodes) {
+    flush_reuses();
+    for (Slot& s : slots_) s.node.reset();
+    source_ = &nodes;
+  }
   released_.clear();
   if (!nodes.keeps_expansions())
     for (Slot& s : slots_) s.node.reset();
 }
 
+const Node& PatchSearch::reuse(Query& q, const Slot& s) {
+  q.nodes.note_reuse(s.key, *s.node);
+  reuses_++;
+  return *s.node;
+}
+
 const Node& PatchSearch::root(Query& q, NodeId id, const Node& patch) {
   Slot& s = slots_[mix64(id) & (kSlots - 1)];
-  if (s.node && s.key == id) return *s.node;
+  if (s.node && s.key == id) return reuse(q, s);
   if (s.node) released_.push_back(std::move(s.node));
   s.node = q.nodes.expand(id, patch);
   s.key = id;
@@ -102,7 +122,7 @@ const Node& PatchSearch::root(Query& q, NodeId id, const Node& patch) {
 
 const Node& PatchSearch::child(Query& q, const Node& parent, uint64_t key, int c) {
   Slot& s = slots_[mix64(key) & (kSlots - 1)];
-  if (s.node && s.key == key) return *s.node;
+  if (s.node && s.key == key) return reuse(q, s);
   if (s.node) released_.push_back(std::move(s.node));
   patch_child_node(parent, c, &scratch_);
   s.node = q.nodes.expand(key, scratch_);

@@ -48,6 +48,11 @@ struct PatchCounts {
 // expansions (--discard-expansions: each ray then subdivides on its own).
 class PatchSearch {
  public:
+  PatchSearch() = default;
+  PatchSearch(const PatchSearch&) = delete;
+  PatchSearch& operator=(const PatchSearch&) = delete;
+  ~PatchSearch();
+
   // The nearest hit on the patch `patch` (a deferred node of kExpanderBezier,
   // its expansion cached under `id`) within [tmin, tmax].
   bool nearest(NodeSource& nodes, NodeId id, const Node& patch, const PatchRay& r, PatchHit* hit,
@@ -66,6 +71,8 @@ class PatchSearch {
   static constexpr size_t kSlots = 256;
 
   void begin(NodeSource& nodes);
+  const Node& reuse(Query& q, const Slot& s);
+  void flush_reuses();
   const Node& root(Query& q, NodeId id, const Node& patch);
   const Node& child(Query& q, const Node& parent, uint64_t key, int child);
   void search(Query& q, const Node& record, uint64_t key);
@@ -79,6 +86,8 @@ class PatchSearch {
   std::array<Slot, kSlots> slots_;
   std::vector<NodePtr> released_;  // replaced in this ray: freed at the next
   Node scratch_;                   // a child's deferred node, made on a miss
+  NodeSource* source_ = nullptr;   // whose expansions the slots hold
+  uint64_t reuses_ = 0;            // accesses the slots served, not yet added to source_'s hits
 };
 
 }  // namespace boxwood

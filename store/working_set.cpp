@@ -18,8 +18,7 @@ constexpr uint64_t kBookkeepingBytes = 160;
 }  // namespace
 
 size_t WorkingSet::KeyHash::operator()(const Key& k) const {
-  return static_cast<size_t>(
-      mix64(k.value ^ (static_cast<uint64_t>(k.space) * kGoldenGamma)));
+  return static_cast<size_t>(mix64(k.value ^ (static_cast<uint64_t>(k.space) * kGoldenGamma)));
 }
 
 WorkingSet::WorkingSet(std::shared_ptr<BlockLoader> loader, WorkingSetOptions o)
@@ -186,6 +185,13 @@ NodePtr WorkingSet::expand(NodeId id, const Node& deferred) {
   return NodePtr(std::move(b), n);
 }
 
+void WorkingSet::note_reuse(NodeId id, const Node& expansion) {
+  // What fetch() would record: the one-node block's bytes.
+  if (access_tracing())
+    note_access(BlockKind::Expansion, id,
+                sizeof(Block) + kBookkeepingBytes + node_bytes(expansion));
+}
+
 CacheCounters WorkingSet::cache_counters() const {
   CacheCounters c;
   for (const auto& sp : stripes_) {
@@ -197,6 +203,7 @@ CacheCounters WorkingSet::cache_counters() const {
     c.store_bytes += sp->store_bytes;
     c.expansions += sp->expansions;
   }
+  c.hits += reuses_.load();
   c.expansions += discarded_expansions_.load();
   c.expand_ns = expand_ns_.load();
   c.resident_bytes = resident_.load();

@@ -42,6 +42,13 @@ class BlockLoader {
   virtual std::string name() const = 0;
 };
 
+// The budget `render` and `serve` give a working set unless --cache-mb says
+// otherwise (0: unlimited): far above every sample scene's working set at
+// 1024² (the teapot's is a few MB), while a render whose expansions would grow
+// past it (a very fine --tol, a huge image) evicts and re-expands, with the
+// same image, instead of exhausting memory.
+constexpr double kDefaultBudgetMB = 512;
+
 struct WorkingSetOptions {
   uint64_t budget_bytes = 0;  // 0: unlimited
   int stripes = 16;           // lock stripes, rounded up to a power of two
@@ -64,6 +71,8 @@ class WorkingSet final : public NodeSource {
   // an eviction makes the same nodes, expanders being pure functions.
   NodePtr expand(NodeId id, const Node& deferred) override;
   bool keeps_expansions() const override { return keep_expansions_; }
+  void note_reuse(NodeId id, const Node& expansion) override;
+  void add_reuses(uint64_t n) override { reuses_ += n; }
   CacheCounters cache_counters() const override;
 
   // What a block counts against the budget: its nodes (node_bytes) and the
@@ -110,7 +119,7 @@ class WorkingSet final : public NodeSource {
   std::vector<std::unique_ptr<Stripe>> stripes_;
   std::atomic<uint64_t> clock_{0};
   std::atomic<uint64_t> resident_{0}, peak_{0};
-  std::atomic<uint64_t> expand_ns_{0}, discarded_expansions_{0};
+  std::atomic<uint64_t> expand_ns_{0}, discarded_expansions_{0}, reuses_{0};
 };
 
 }  // namespace boxwood

@@ -10,6 +10,7 @@
 
 #include "core/camera.h"
 #include "core/expander.h"
+#include "core/patch_piece.h"
 #include "core/render.h"
 #include "core/trace.h"
 #include "scenes/bpt.h"
@@ -273,6 +274,144 @@ TEST(Patches, SameImageWhateverTheBudgetThreadsOrKeeping) {
   EXPECT_GT(discarded.expansions, 2 * whole.expansions);
   EXPECT_EQ(discarded.resident_bytes, 0u);  // nothing was kept
   EXPECT_GT(whole.expand_ns, 0u);
+}
+
+// Every pixel whose ray meets the teapot reaches at least one expansion, and
+// the trace says so even where the search served it from the records it holds
+// (not through the working set); the trace is the same for any thread count
+// and counts every access the working set counts as a hit or a miss.
+TEST(Patches, TheAccessTraceRecordsExpansionsTheSearchHolds) {
+  Scene base = teapot_only();
+  auto traced = [&](int threads, AccessTrace* trace, RenderResult* out) {
+    Scene s = base;
+    s.nodes = std::make_shared<WorkingSet>(base.nodes, WorkingSetOptions{});
+    RenderSettings rs;
+    rs.width = 96;
+    rs.height = 72;
+    rs.threads = threads;
+    rs.trace = trace;
+    *out = render(s, view(s, "default"), rs);
+    return s.nodes->cache_counters();
+  };
+  AccessTrace one, two;
+  RenderResult r1, r2;
+  CacheCounters c = traced(1, &one, &r1);
+  traced(2, &two, &r2);
+  std::vector<BlockAccess> a = one.accesses(), b = two.accesses();
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a[i].time, b[i].time);
+    ASSERT_EQ(a[i].block, b[i].block);
+    ASSERT_EQ(a[i].repeats, b[i].repeats);
+  }
+  uint64_t accesses = 0;
+  std::set<uint64_t> pixels_with_expansions;
+  for (const BlockAccess& x : a) {
+    accesses += x.repeats;
+    if (x.kind == BlockKind::Expansion) pixels_with_expansions.insert(x.time);
+  }
+  EXPECT_EQ(accesses, c.hits + c.misses);
+  size_t covered = 0;
+  for (float v : r1.coverage) covered += v > 0;
+  ASSERT_GT(covered, 1000u);
+  EXPECT_GE(pixels_with_expansions.size(), covered);
+}
+
+// The flat piece of a sub-patch stands for the surface: aimed at points of
+// the surface, rays meet the piece (or, grazing, the surface itself) within
+// the piece's deviation of the surface at the hit's own (u, v), near the point
+// aimed at, and the normal there is the surface's at the point aimed at.
+TEST(Patches, FlatPiecesReproduceTheSurface) {
+  auto patches = parse_bpt(kTeapotBpt, "teapot");
+  const Vec3 eyes[] = {{6, -9, 5}, {-7, 2, 1}, {0.5, 0.3, 9}, {3, 8, -4}};
+  int aimed = 0, grazing = 0, nearer = 0;
+  double worst_off_surface = 0, worst_angle = 0;
+  for (size_t pi = 0; pi < patches.size(); ++pi) {
+    BezierPatch sub = patches[pi];
+    double u0 = 0, v0 = 0, w = 1;
+    int depth = 0;
+    // Pieces as the search stops at them: split until flat to within a
+    // tolerance (a hundredth, then a thousandth of the pot's height),
+    // down a different quarter at each split.
+    for (double tolerance : {0.03, 0.003}) {
+      while (depth < 12 && !(bilinear_deviation(sub) < tolerance)) {
+        ++depth;
+        int q = static_cast<int>((pi + static_cast<size_t>(depth)) % 4);
+        sub = quarter(sub, q);
+        u0 += w * 0.5 * (q / 2);
+        v0 += w * 0.5 * (q % 2);
+        w *= 0.5;
+      }
+      const BezierPatch& whole = patches[pi];
+      FlatPiece piece{evaluate(whole, u0, v0),
+                      evaluate(whole, u0 + w, v0),
+                      evaluate(whole, u0, v0 + w),
+                      evaluate(whole, u0 + w, v0 + w),
+                      bilinear_deviation(sub),
+                      u0,
+                      v0,
+                      w};
+      for (const Vec3& eye : eyes)
+        for (double a : {0.1, 0.35, 0.6, 0.9})
+          for (double b : {0.05, 0.5, 0.95}) {
+            double u = u0 + w * a, v = v0 + w * b;
+            Vec3 target = evaluate(whole, u, v);
+            Vec3 n = patch_normal(whole, u, v);
+            Ray r{eye, target - eye};
+            double cos_a = std::fabs(dot(normalize(r.d), n));
+            // Nearer the silhouette a ray may cross a piece twice, and Newton
+            // (core/patch_piece.h) then sometimes lands on the farther
+            // crossing: a known limit, bounded by the silhouette tests.
+            if (cos_a < 0.25) continue;
+            ++aimed;
+            PieceHit h;
+            PieceMeet m = intersect_piece(piece, r, 0, kInfinity, &h);
+            if (m == PieceMeet::Grazing) {
+              ++grazing;
+              double precision = 1e-6 * length(r.d);
+              ASSERT_TRUE(intersect_surface(whole, piece, h.u, h.v, r, 0, kInfinity, precision, &h))
+                  << "patch " << pi << " depth " << depth << " start " << h.u << "," << h.v
+                  << " aimed " << (u - u0) / w << "," << (v - v0) / w << " cos " << cos_a;
+            } else {
+              ASSERT_EQ(m, PieceMeet::Hit) << "patch " << pi << " depth " << depth;
+            }
+            Vec3 at = r.o + r.d * h.t;
+            ASSERT_GE(h.u, u0);
+            ASSERT_LE(h.u, u0 + w);
+            ASSERT_GE(h.v, v0);
+            ASSERT_LE(h.v, v0 + w);
+            // On the piece, the surface at the hit's (u, v) is within the
+            // deviation (convex hull of the difference's control points).
+            double off = length(evaluate(whole, h.u, h.v) - at);
+            EXPECT_LE(off, piece.deviation * (1 + 1e-9) + 1e-12);
+            worst_off_surface = std::max(worst_off_surface, off / piece.deviation);
+            // Unless the ray crossed the surface nearer (where a patch
+            // curls or closes up: the hit is then that crossing, within the
+            // deviation of the surface as checked), the hit is at the point
+            // aimed at to within deviation / cos along the ray, with the
+            // surface's normal there.
+            double along = piece.deviation / cos_a * (1 + 1e-9) + 1e-12;
+            if (h.t * length(r.d) < length(r.d) - along) {
+              ++nearer;
+              continue;
+            }
+            EXPECT_LE(length(at - target), along)
+                << "patch " << pi << " depth " << depth << " grazing " << (m == PieceMeet::Grazing)
+                << " dev " << piece.deviation << " cos " << cos_a << " uv " << h.u << "," << h.v
+                << " aimed " << u << "," << v;
+            double angle = std::acos(std::min(1.0, dot(patch_normal(whole, h.u, h.v), n))) * 180 /
+                           std::numbers::pi;
+            worst_angle = std::max(worst_angle, angle);
+          }
+    }
+  }
+  EXPECT_GT(aimed, 1000);
+  EXPECT_LT(nearer, aimed / 100);
+  EXPECT_LT(worst_angle, 3.0);
+  std::printf(
+      "aimed %d, grazing %d, nearer crossings %d, worst off-surface %.3f of the deviation, worst "
+      "angle %.3f deg\n",
+      aimed, grazing, nearer, worst_off_surface, worst_angle);
 }
 
 TEST(Bpt, MalformedFilesNameTheLine) {
