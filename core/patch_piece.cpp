@@ -52,8 +52,11 @@ double clamp01(double x) {
 }
 
 // Newton from (u, v) of the piece's [0, 1]²: the hit inside the piece's
-// square, if it converges to one.
-bool newton(const BezierPatch& surface, const FlatPiece& piece, double u, double v, const Ray& r,
+// square (Hit); a crossing elsewhere, or none within the iterations
+// (Elsewhere); or lost: the ray leaving the surface's neighbourhood, as one
+// that misses it does (Lost).
+enum class Newton { Hit, Elsewhere, Lost };
+Newton newton(const BezierPatch& surface, const FlatPiece& piece, double u, double v, const Ray& r,
             const Across& x, double tmin, double tmax, double precision, PieceHit* hit) {
   const double u0 = piece.u0, v0 = piece.v0, w = piece.w;
   double uu = u0 + w * u, vv = v0 + w * v;
@@ -65,28 +68,29 @@ bool newton(const BezierPatch& surface, const FlatPiece& piece, double u, double
       // Inside the piece's own square (with a hair of overlap, so that a ray
       // along a seam between two such pieces is not lost between them).
       double eps = 1e-9 * w;
-      if (uu < u0 - eps || uu > u0 + w + eps || vv < v0 - eps || vv > v0 + w + eps) return false;
+      if (uu < u0 - eps || uu > u0 + w + eps || vv < v0 - eps || vv > v0 + w + eps)
+        return Newton::Elsewhere;
       double t = (s.p[x.k] - r.o[x.k]) / r.d[x.k];
-      if (!(t >= tmin && t <= tmax)) return false;
+      if (!(t >= tmin && t <= tmax)) return Newton::Elsewhere;
       *hit = {t, std::min(u0 + w, std::max(u0, uu)), std::min(v0 + w, std::max(v0, vv))};
-      return true;
+      return Newton::Hit;
     }
-    if (it == kIterations) return false;
+    if (it == kIterations) return Newton::Elsewhere;
     Flat2 su = x.vector(s.du), sv = x.vector(s.dv);
     double det = cross2(su, sv);
-    if (!(std::fabs(det) > 0)) return false;
+    if (!(std::fabs(det) > 0)) return Newton::Lost;
     double du = -(sv.y * g.x - sv.x * g.y) / det, dv = -(su.x * g.y - su.y * g.x) / det;
     // Steps of at most a quarter of the piece: a ray that misses the surface
     // sends Newton away rather than through it.
     double step = std::max(std::fabs(du), std::fabs(dv)), limit = 0.25 * w;
     if (!(step <= limit)) {
-      if (!std::isfinite(step)) return false;
+      if (!std::isfinite(step)) return Newton::Lost;
       du *= limit / step;
       dv *= limit / step;
     }
     uu += du;
     vv += dv;
-    if (uu < u0 - w || uu > u0 + 2 * w || vv < v0 - w || vv > v0 + 2 * w) return false;
+    if (uu < u0 - w || uu > u0 + 2 * w || vv < v0 - w || vv > v0 + 2 * w) return Newton::Lost;
   }
 }
 
@@ -100,11 +104,15 @@ bool intersect_surface(const BezierPatch& surface, const FlatPiece& piece, doubl
   // go from there to the ray's other crossing, outside the piece: then from
   // the piece's centre and the centres of its quarters. The first that lands
   // inside the square is kept, so the result depends only on the ray and the
-  // piece.
-  if (newton(surface, piece, u, v, r, x, tmin, tmax, precision, hit)) return true;
+  // piece. A ray that Newton loses from the first start is taken to miss
+  // (most grazing rays near a silhouette do): retrying those doubled the
+  // time of a coarse --tol.
+  Newton first = newton(surface, piece, u, v, r, x, tmin, tmax, precision, hit);
+  if (first != Newton::Elsewhere) return first == Newton::Hit;
   for (const auto& [su, sv] : {std::pair{0.5, 0.5}, std::pair{0.25, 0.25}, std::pair{0.75, 0.25},
                                std::pair{0.25, 0.75}, std::pair{0.75, 0.75}})
-    if (newton(surface, piece, su, sv, r, x, tmin, tmax, precision, hit)) return true;
+    if (newton(surface, piece, su, sv, r, x, tmin, tmax, precision, hit) == Newton::Hit)
+      return true;
   return false;
 }
 
