@@ -1,7 +1,6 @@
 // Everything the routes of one `boxwood serve` share.
 #pragma once
 #include <atomic>
-#include <map>
 #include <mutex>
 #include <string>
 
@@ -11,7 +10,6 @@
 #include "service/serve_limits.h"
 #include "service/task_queue.h"
 #include "service/tile_cache.h"
-#include "store/store_edit.h"
 
 namespace boxwood {
 
@@ -22,7 +20,7 @@ struct ServeOptions {
   double tile_lod_px = 0;   // resolution clipping of tiles (0: exact)
   std::string leaflet_dir = "/usr/share/javascript/leaflet";
   std::string chartjs_dir = "/usr/share/javascript/chart.js";
-  std::string token;  // the editor's bearer token; empty: the editor is off
+  std::string token;    // the editor's bearer token; empty: the editor is off
 };
 
 struct ServiceState {
@@ -41,9 +39,8 @@ struct ServiceState {
   // The connection queue while the server listens (cpp-httplib owns it).
   std::atomic<BoundedTaskQueue*> connections{nullptr};
   const Clock::time_point started = Clock::now();
-  // The structure editor's writers, one per edited store, opened on first use.
-  std::mutex editors_mutex;
-  std::map<std::string, std::unique_ptr<StoreEditor>> editors;
+  // One edit at a time (each copies its store: service/store_copy_edit.h).
+  std::mutex edit_mutex;
   bool editable(const ServedScene& s) const { return s.is_store && !options.token.empty(); }
 };
 
