@@ -34,8 +34,8 @@ add_executable(boxwood_vdb_accuracy vdb_accuracy.cpp)
 boxwood_target(boxwood_vdb_accuracy)
 target_link_libraries(boxwood_vdb_accuracy PRIVATE boxwood_scenes boxwood_store CLI11::CLI11)
 
-# The race against POV-Ray on the teapot's bicubic patches (issue 13), run by
-# bench/run_patches.sh; it runs the `povray` program (tools/setup.sh).
+# The race against POV-Ray on the teapot's bicubic patches (docs/BENCHMARKS.md
+# has its command); it runs the `povray` program (tools/setup.sh).
 add_executable(boxwood_pov_race pov_race.cpp)
 boxwood_target(boxwood_pov_race)
 target_link_libraries(boxwood_pov_race PRIVATE boxwood_frontend boxwood_bench_report PNG::PNG

@@ -9,7 +9,6 @@
 // of the repeats, wall and processor time both (POV-Ray's own "Trace Time"
 // and its CPU-seconds; Boxwood's render time and the process's CPU time).
 #include <png.h>
-#include <sys/resource.h>
 
 #include <CLI/CLI.hpp>
 #include <array>
@@ -22,6 +21,7 @@
 #include <stdexcept>
 
 #include "base/atomic_file.h"
+#include "bench/report/ladder.h"
 #include "bench/report/plot.h"
 #include "bench/report/table.h"
 #include "core/render.h"
@@ -32,15 +32,6 @@ namespace boxwood {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-double cpu_seconds() {
-  rusage ru{};
-  getrusage(RUSAGE_SELF, &ru);
-  auto s = [](const timeval& t) {
-    return static_cast<double>(t.tv_sec) + static_cast<double>(t.tv_usec) * 1e-6;
-  };
-  return s(ru.ru_utime) + s(ru.ru_stime);
-}
 
 std::string read_text(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -160,9 +151,9 @@ struct Boxwood {
     Scene s = open_source(source, {});  // every render starts with an empty working set
     RenderSettings rs = base;
     rs.tol_px = tol;
-    double c0 = cpu_seconds();
+    double c0 = process_cpu_seconds();
     RenderResult r = render(s, view, rs);
-    double cpu = cpu_seconds() - c0;
+    double cpu = process_cpu_seconds() - c0;
     if (r.time_s < t->wall) *cache = s.nodes->cache_counters();
     t->keep(r.time_s, cpu);
     return quantised(r);
@@ -222,9 +213,9 @@ int pov_race(int argc, char** argv) {
     Scene s = open_source(scene, {});
     RenderSettings rs = b.base;
     rs.tol_px = reference_tol;
-    double c0 = cpu_seconds();
+    double c0 = process_cpu_seconds();
     RenderResult r = render(s, b.view, rs);
-    ref_time.keep(r.time_s, cpu_seconds() - c0);
+    ref_time.keep(r.time_s, process_cpu_seconds() - c0);
     ref_cache = s.nodes->cache_counters();
     ref.image = std::move(r.image);
     ref.covered.resize(r.coverage.size());

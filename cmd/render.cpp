@@ -27,11 +27,7 @@ namespace {
 
 struct RenderArgs {
   std::string source, output, view, eye, look, up, size = "640x480", stats, tiles, window, trace;
-<<<<<<< HEAD
-  double fov = 0, lod = 0, tol = 0.5, cache_mb = kDefaultBudgetMB;
-=======
-  double fov = 0, lod = 0, tol = 0.5, cache_mb = 0, band_mb = 256;
->>>>>>> main
+  double fov = 0, lod = 0, tol = 0.5, cache_mb = kDefaultBudgetMB, band_mb = 256;
   bool fov_given = false;  // --fov 0 is a bad value, not "no --fov"
   bool discard_expansions = false;
   std::string order = "tiles";

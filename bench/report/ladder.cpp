@@ -10,8 +10,6 @@
 
 namespace boxwood {
 
-namespace {
-
 double process_cpu_seconds() {
   rusage u{};
   ::getrusage(RUSAGE_SELF, &u);
@@ -20,8 +18,6 @@ double process_cpu_seconds() {
   };
   return sec(u.ru_utime) + sec(u.ru_stime);
 }
-
-}  // namespace
 
 void BestOf::run(const std::function<RenderResult()>& render) {
   double cpu0 = process_cpu_seconds();

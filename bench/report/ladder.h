@@ -12,6 +12,10 @@
 
 namespace boxwood {
 
+// Processor time of the whole process (all threads), seconds: on a shared
+// machine it measures the work where wall time measures the neighbours too.
+double process_cpu_seconds();
+
 // The best wall time of repeated renders of one setting. Every repeat must give
 // the same image, bit for bit (the renderer is deterministic; a benchmark that
 // saw otherwise would be measuring a bug).
