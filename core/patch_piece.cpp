@@ -57,7 +57,7 @@ double clamp01(double x) {
 // that misses it does (Lost).
 enum class Newton { Hit, Elsewhere, Lost };
 Newton newton(const BezierPatch& surface, const FlatPiece& piece, double u, double v, const Ray& r,
-            const Across& x, double tmin, double tmax, double precision, PieceHit* hit) {
+              const Across& x, double tmin, double tmax, double precision, PieceHit* hit) {
   const double u0 = piece.u0, v0 = piece.v0, w = piece.w;
   double uu = u0 + w * u, vv = v0 + w * v;
   constexpr int kIterations = 10;
