@@ -1,4 +1,6 @@
 # The few pieces every room uses: hashes, fingerprints, paths and list splitting, files that
-# appear atomically. Knows nothing of the renderer.
-add_library(boxwood_base paths.cpp atomic_file.cpp fingerprint.cpp)
+# appear atomically, optional modules loaded on first use, prefaulting. Knows nothing of
+# the renderer.
+add_library(boxwood_base paths.cpp atomic_file.cpp fingerprint.cpp module.cpp prefault.cpp)
 boxwood_target(boxwood_base)
+target_link_libraries(boxwood_base PRIVATE ${CMAKE_DL_LIBS})

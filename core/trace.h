@@ -83,8 +83,14 @@ class Tracer {
               uint64_t exclude = 0, std::vector<VolumeStep>* volume = nullptr);
 
   // Whether media (fog bricks) are seen and cast shadows; off, they are not
-  // there at all (the effect plan's `volumes`).
-  void set_volumes(bool on) { volumes_ = on; }
+  // there at all (the effect plan's `volumes`). `step`: how finely they are
+  // marched, in voxels (core/vdb_fog.h); `cutoff`: a shadow ray stops once
+  // less than this fraction of its light is left.
+  void set_volumes(bool on, double step = 1, double cutoff = 0) {
+    volumes_ = on;
+    volume_step_ = step;
+    volume_cutoff_ = on ? cutoff : 0;
+  }
 
   // Fraction of light passing along the ray in [tmin, tmax]: 0 when an opaque
   // surface is in the way, the product of k_t of transparent ones otherwise.
@@ -101,13 +107,14 @@ class Tracer {
   void nearest_below(NearestSearch& s, const Node& node, const Ray& r, const Frame& f, int depth);
   void any_below(AnySearch& s, const Node& node, const Ray& r, const Frame& f, int depth);
 
-  // What both share: entering the root, counting a visit, the children a ray
+  // What both share: entering the root, counting a visit (and a face array's
+  // faces as box tests), the children a ray
   // pierces (appended to scratch_ from the returned index) and the node behind
   // a pierced child.
   bool enter_root(RayType type, const Ray& world, double tmin, double tmax, Ray* local,
                   NodePtr* root);
   Frame root_frame() const;
-  void count_visit(RayType type, int depth);
+  void count_visit(RayType type, int depth, const Node& node);
   size_t gather(RayType type, const Node& node, const Ray& r, double tmin, double tmax,
                 bool sorted);
   // A patch is searched by its own code (core/patch_search.h).
@@ -121,7 +128,7 @@ class Tracer {
                      const Frame& f, int depth);
   void count_patch(RayType type, int depth, const PatchCounts& pc);
 
-  void record_surface(NearestSearch& s, double t, const Frame& f, int depth, const Node& n,
+  void record_surface(NearestSearch& s, double t, const Frame& f, int depth,
                       const TerminalSurface& at);
   void record_summary(NearestSearch& s, double t, const Frame& f, int depth, const Summary& sum,
                       double size);
@@ -132,6 +139,7 @@ class Tracer {
   const Scene& scene_;
   TraceCounters& counters_;
   bool volumes_ = false;
+  double volume_step_ = 1, volume_cutoff_ = 0;
   std::vector<Candidate> scratch_;
   PatchSearch patches_;
 };

@@ -1,6 +1,6 @@
 // The scene format's "vdb" definition (scenes/README.md, 'vdb'): an OpenVDB
-// level set or fog volume. The grid itself is read in vdb_import.cpp, the one
-// translation unit that includes OpenVDB.
+// level set or fog volume. The grid itself is read by scenes/vdb_mirror.cpp
+// (through scenes/vdb_file.h, without OpenVDB).
 #include "scenes/definition_types.h"
 #include "scenes/vdb_import.h"
 

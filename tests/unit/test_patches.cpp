@@ -194,7 +194,7 @@ TEST(Patches, ExpandsOnlyPatchesTheRaysPierce) {
   std::vector<PatchEdge> patches;
   std::function<void(NodeId, const Affine&)> walk = [&](NodeId id, const Affine& to_node) {
     NodePtr n = s.nodes->get(id);
-    for (const Edge& e : n->edges) {
+    for (const Edge& e : n->children) {
       Affine to_child = compose(e.to_child, to_node);
       if (s.nodes->get(e.child)->kind == NodeKind::Deferred)
         patches.push_back({e, to_child});
