@@ -19,6 +19,7 @@
 #include "imageio/image_writer.h"
 #include "imageio/shard_file.h"
 #include "store/access_trace_file.h"
+#include "store/working_set.h"
 
 namespace boxwood {
 

@@ -18,6 +18,7 @@
 #include "frontend/parse_values.h"
 #include "scenes/builtin.h"
 #include "service/http_service.h"
+#include "store/working_set.h"
 
 namespace boxwood {
 

@@ -63,6 +63,9 @@ class WorkingSet final : public NodeSource {
   // Cached under `id` (derived_id for inline children): expanding again after
   // an eviction makes the same nodes, expanders being pure functions.
   NodePtr expand(NodeId id, const Node& deferred) override;
+  bool keeps_expansions() const override { return keep_expansions_; }
+  void note_reuse(NodeId id, const Node& expansion) override;
+  void add_reuses(uint64_t n) override { reuses_ += n; }
   CacheCounters cache_counters() const override;
 
   // What a block counts against the budget: its nodes (node_bytes) and the
@@ -109,7 +112,7 @@ class WorkingSet final : public NodeSource {
   std::vector<std::unique_ptr<Stripe>> stripes_;
   std::atomic<uint64_t> clock_{0};
   std::atomic<uint64_t> resident_{0}, peak_{0};
-  std::atomic<uint64_t> expand_ns_{0}, discarded_expansions_{0};
+  std::atomic<uint64_t> expand_ns_{0}, discarded_expansions_{0}, reuses_{0};
 };
 
 }  // namespace boxwood
