@@ -1,4 +1,4 @@
-// The race against Embree (issue 7): the same triangles, the same camera and
+// The race against Embree: the same triangles, the same camera and
 // resolution, primary rays only, on 1 and 2 threads, side by side in one run.
 // A large single mesh (a generated asteroid), and an instanced scene (the
 // city): Boxwood's own graph of it, Boxwood's import of its unfolded

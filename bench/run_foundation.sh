@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# The foundation benchmarks (issue 2) on builtin:city at 1024x768: primary-ray
+# The foundation benchmarks on builtin:city at 1024x768: primary-ray
 # throughput at 1 and 2 threads, and the spp and lod accuracy ladders. Writes
-# docs/img/foundation_*.png and rewrites the '## Foundation (issue 2)' section
+# docs/img/foundation_*.png and rewrites the '## Foundation' section
 # of docs/BENCHMARKS.md (other sections are kept as they are).
 #
 #   bash bench/run_foundation.sh          # takes about two minutes on 2 cores
@@ -16,7 +16,7 @@ REPEATS=${REPEATS:-3}
 SCENE=builtin:city
 SIZE=${SIZE:-1024x768}
 DOC=${DOC:-docs/BENCHMARKS.md}
-HEADING='## Foundation (issue 2)'
+HEADING='## Foundation'
 
 PREFIX=foundation
 # shellcheck source=bench/report_lib.sh

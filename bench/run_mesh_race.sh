@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The race against Embree (issue 7), as recorded in docs/BENCHMARKS.md under
+# The race against Embree, as recorded in docs/BENCHMARKS.md under
 # "Meshes and the Embree race". The meshes are made by the race program itself
 # (an asteroid of 20·4^L triangles; builtin:city unfolded into triangles), so
 # nothing large is committed or downloaded.

@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
-# The lazy-expansion benchmarks (issue 4): what keeping expansions is worth
+# The lazy-expansion benchmarks: what keeping expansions is worth
 # (object-space coherence) on the teapot and the forest, with the share of the
 # time spent subdividing, and the teapot's tolerance ladder. Writes
 # docs/img/patches_tol.png and rewrites the '## Lazy expansion: patches and
-# trees (issue 4)' section of docs/BENCHMARKS.md.
+# trees' section of docs/BENCHMARKS.md.
 #
 #   bash bench/run_patches.sh          # takes about five minutes on 2 cores
 #   BOXWOOD=path/to/boxwood REPEATS=5 SIZE=320x240 bash bench/run_patches.sh
@@ -14,7 +14,7 @@ BOXWOOD=${BOXWOOD:-build/bin/boxwood}
 REPEATS=${REPEATS:-3}
 SIZE=${SIZE:-640x480}
 DOC=${DOC:-docs/BENCHMARKS.md}
-HEADING='## Lazy expansion: patches and trees (issue 4)'
+HEADING='## Lazy expansion: patches and trees'
 
 PREFIX=patches
 # shellcheck source=bench/report_lib.sh

@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
-# The OpenVDB benchmarks (issue 5), not part of the test suite:
+# The OpenVDB benchmarks, not part of the test suite:
 #  1. level-set error against time: voxel box and refined hits at three voxel
 #     sizes (bench/vdb_accuracy.cpp), with docs/img/vdb_accuracy.png;
 #  2. Boxwood against vdb_render (libopenvdb-tools) on the same .vdb and camera
 #     at 1024×1024: coverage masks and the time ratio;
 #  3. a large grid (tens of millions of active voxels, made with OpenVDB's
 #     tools) built into a store and rendered with a cache budget well under it.
-# Rewrites the '## OpenVDB grids (issue 5)' section of docs/BENCHMARKS.md.
+# Rewrites the '## OpenVDB grids' section of docs/BENCHMARKS.md.
 #
 #   bash bench/run_vdb.sh                 # about ten minutes on 2 cores
 #   SKIP_LARGE=1 SIZE=160x120 bash bench/run_vdb.sh
@@ -20,7 +20,7 @@ SIZE=${SIZE:-320x240}
 LARGE_VOXEL=${LARGE_VOXEL:-0.0025}
 LARGE_CACHE_MB=${LARGE_CACHE_MB:-64}
 DOC=${DOC:-docs/BENCHMARKS.md}
-HEADING='## OpenVDB grids (issue 5)'
+HEADING='## OpenVDB grids'
 
 for tool in gnuplot vdb_render oiiotool python3; do
   command -v $tool >/dev/null || { echo "run_vdb: $tool is missing (bash tools/setup.sh)" >&2; exit 1; }

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Load benchmark of `boxwood serve` on loopback with wrk (docs/BENCHMARKS.md,
-# "Tile service (issue 6)"): cached tiles, uncached tiles of the city, and 4x
+# "Tile service"): cached tiles, uncached tiles of the city, and 4x
 # the render concurrency limit (renders + queue). Not part of ctest.
 # Usage: bench/serve_load.sh [BUILD_DIR] [SECONDS]
 set -euo pipefail

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The store and working-set benchmarks (issue 3). Not part of the test suite:
+# The store and working-set benchmarks. Not part of the test suite:
 # it builds a unique city store of gigabytes (builtin:city?unique=1&size=5,
 # about 2.5 GB on disk, minutes to build) and renders it under a 64 MB budget.
 #
@@ -7,7 +7,7 @@
 #   WORK=/big/disk BOXWOOD=path/to/boxwood bash bench/store_bench.sh
 #
 # Stores are kept in $WORK between runs (REBUILD=1 rebuilds them). Writes
-# docs/img/store_*.png and rewrites the '## Store and working set (issue 3)'
+# docs/img/store_*.png and rewrites the '## Store and working set'
 # section of docs/BENCHMARKS.md, keeping the other sections.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -20,7 +20,7 @@ REPEATS=${REPEATS:-3}
 RAY_REPEATS=${RAY_REPEATS:-7}  # the per-ray timings are short: more repeats
 THREADS=${THREADS:-2}
 DOC=${DOC:-docs/BENCHMARKS.md}
-HEADING='## Store and working set (issue 3)'
+HEADING='## Store and working set'
 
 [ -x "$BOXWOOD" ] || bash tools/build.sh
 for tool in gnuplot jq /usr/bin/time; do

@@ -1,4 +1,4 @@
-// Error against time for level sets (issue 5): builtin:vdb's shape at three
+// Error against time for level sets: builtin:vdb's shape at three
 // voxel sizes, each hit at the voxel box or refined, against a refined render
 // of a grid four times finer than the finest. Primary rays only, one thread,
 // a fresh working set per repeat (the leaves' expansion is part of the time).

@@ -4,8 +4,7 @@
 
 namespace boxwood {
 
-bool inside_bounds(std::span<const HalfPlane> bounds, double u, double v, double eu,
-                   double ev) {
+bool inside_bounds(std::span<const HalfPlane> bounds, double u, double v, double eu, double ev) {
   for (const HalfPlane& hp : bounds) {
     double au = hp.a * u, bv = hp.b * v;
     double slack = (std::fabs(au) + std::fabs(bv) + std::fabs(hp.c)) * gamma(4) +

@@ -11,7 +11,7 @@ namespace boxwood {
 
 struct Camera {
   Vec3 eye, f, r, u;
-  double s = 1;                  // tan(fov / 2)
+  double s = 1;                   // tan(fov / 2)
   double full_w = 1, full_h = 1;  // the full image, in pixels
 
   // Throws std::invalid_argument for a degenerate view (eye at look, up along

@@ -15,7 +15,9 @@ struct Ray {
   Vec3 at(double t) const { return o + d * t; }
 };
 
-inline Ray transform(const Affine& a, const Ray& r) { return {a.point(r.o), a.vector(r.d)}; }
+inline Ray transform(const Affine& a, const Ray& r) {
+  return {a.point(r.o), a.vector(r.d)};
+}
 
 // pbrt's γ(n) = n·u / (1 − n·u): a bound on the relative error of n roundings.
 constexpr double gamma(int n) {

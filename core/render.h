@@ -24,11 +24,11 @@ struct RenderSettings {
   // the window's top-left pixel in it: a tile of a deep-zoom pyramid.
   double full_width = 0, full_height = 0;
   double offset_x = 0, offset_y = 0;
-  int spp = 1;                // samples per pixel
-  double lod_px = 0;          // resolution clipping: 0 searches to the terminals
-  double tol_px = 0.5;        // expanded surfaces stop subdividing under this many pixels
-  int threads = 0;            // 0: all cores
-  TileSubset tiles;           // which tiles to render (all, by default)
+  int spp = 1;          // samples per pixel
+  double lod_px = 0;    // resolution clipping: 0 searches to the terminals
+  double tol_px = 0.5;  // expanded surfaces stop subdividing under this many pixels
+  int threads = 0;      // 0: all cores
+  TileSubset tiles;     // which tiles to render (all, by default)
   // Work units of scattered pixels instead of 32x32 tiles: neighbours are far
   // apart in time, which defeats the working set's coherence (a benchmark of
   // it). The image is the same.

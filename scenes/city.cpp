@@ -19,9 +19,15 @@ struct Rng {
   int below(int n) { return static_cast<int>(next() % static_cast<uint64_t>(n)); }
 };
 
-Affine T(double x, double y, double z) { return Affine::translate({x, y, z}); }
-Affine Rz(double deg) { return Affine::rotate({0, 0, 1}, deg); }
-Affine operator*(const Affine& a, const Affine& b) { return compose(a, b); }
+Affine T(double x, double y, double z) {
+  return Affine::translate({x, y, z});
+}
+Affine Rz(double deg) {
+  return Affine::rotate({0, 0, 1}, deg);
+}
+Affine operator*(const Affine& a, const Affine& b) {
+  return compose(a, b);
+}
 
 constexpr double kBlock = 80, kStreet = 10, kPitch = kBlock + kStreet;
 constexpr int kBlocksPerSide = 8;
@@ -74,14 +80,15 @@ class CityBuilder {
   }
 
   Part window(double w, double h) {
-    return shared("win" + std::to_string(w) + "x" + std::to_string(h),
-                  [&] { return b_.rect(w, h, window_); }, true);
+    return shared(
+        "win" + std::to_string(w) + "x" + std::to_string(h), [&] { return b_.rect(w, h, window_); },
+        true);
   }
 
   // A grid of windows on a wall in the plane y = 0 facing -y, x along the wall,
   // z up from the wall's foot: floors of strips, strips of windows.
-  Part facade(double width, double height, double floor_h, double pitch, double win_w,
-              double win_h, double sill) {
+  Part facade(double width, double height, double floor_h, double pitch, double win_w, double win_h,
+              double sill) {
     int per_floor = std::max(1, static_cast<int>(std::floor(width / pitch)));
     int floors = std::max(1, static_cast<int>(std::floor(height / floor_h)));
     std::string key = "facade" + std::to_string(width) + "/" + std::to_string(height) + "/" +
@@ -155,10 +162,14 @@ class CityBuilder {
 
   // An arch-topped door (a convex pentagon) on the wall y = y0 facing -y.
   Part door() {
-    return shared("door", [&] {
-      std::array<Vec3, 5> p{{{-0.6, 0, 0}, {0.6, 0, 0}, {0.6, 0, 2.0}, {0, 0, 2.5}, {-0.6, 0, 2.0}}};
-      return b_.polygon(p, door_);
-    }, true);
+    return shared(
+        "door",
+        [&] {
+          std::array<Vec3, 5> p{
+              {{-0.6, 0, 0}, {0.6, 0, 0}, {0.6, 0, 2.0}, {0, 0, 2.5}, {-0.6, 0, 2.0}}};
+          return b_.polygon(p, door_);
+        },
+        true);
   }
 
   Part office(double w, double d, double h) {
@@ -229,8 +240,8 @@ class CityBuilder {
         double a = (k + 0.5) * std::numbers::pi / 4;
         rose.push_back({1.5 * std::cos(a), 0, 1.5 * std::sin(a)});
       }
-      parts.push_back({shared("rose", [&] { return b_.polygon(rose, window_); }),
-                       T(0, -18.05, 22)});
+      parts.push_back(
+          {shared("rose", [&] { return b_.polygon(rose, window_); }), T(0, -18.05, 22)});
       Part tall = facade(10, 9, 9, 3.5, 1.4, 5, 2);
       parts.push_back({tall, T(7.05, 2, 0) * Rz(90)});
       parts.push_back({tall, T(-7.05, 2, 0) * Rz(-90)});
@@ -241,7 +252,8 @@ class CityBuilder {
   Part mill() {
     return shared("mill", [&] {
       std::vector<Placed> parts{{box({40, 24, 14}, brick_), T(0, 0, 7)}};
-      for (int i = 0; i < 3; ++i) parts.push_back({box({2.5, 2.5, 32}, brick_), T(-12 + 12 * i, 6, 30)});
+      for (int i = 0; i < 3; ++i)
+        parts.push_back({box({2.5, 2.5, 32}, brick_), T(-12 + 12 * i, 6, 30)});
       windows_around(parts, 40, 24, 14, 0, 6, 4, 2.5, 3.5);
       return b_.group(parts);
     });
@@ -256,15 +268,24 @@ class CityBuilder {
 
   Part building(int kind) {
     switch (kind) {
-      case 0: return office(24, 24, 60);
-      case 1: return office(30, 20, 90);
-      case 2: return skyscraper();
-      case 3: return glass_tower();
-      case 4: return row_houses();
-      case 5: return church();
-      case 6: return mill();
-      case 7: return office(20, 20, 24);
-      default: return park();
+      case 0:
+        return office(24, 24, 60);
+      case 1:
+        return office(30, 20, 90);
+      case 2:
+        return skyscraper();
+      case 3:
+        return glass_tower();
+      case 4:
+        return row_houses();
+      case 5:
+        return church();
+      case 6:
+        return mill();
+      case 7:
+        return office(20, 20, 24);
+      default:
+        return park();
     }
   }
 
@@ -272,8 +293,8 @@ class CityBuilder {
   Part block(int layout) {
     return shared("block" + std::to_string(layout), [&] {
       Rng r{o_.seed * 7919ull + static_cast<uint64_t>(layout)};
-      std::vector<Placed> parts{{shared("sidewalk", [&] { return b_.rect(kBlock, kBlock, sidewalk_); }),
-                                 T(0, 0, 0.02)}};
+      std::vector<Placed> parts{
+          {shared("sidewalk", [&] { return b_.rect(kBlock, kBlock, sidewalk_); }), T(0, 0, 0.02)}};
       for (int lot = 0; lot < 4; ++lot) {
         double x = (lot & 1) ? 20 : -20, y = (lot & 2) ? 20 : -20;
         // Downtown (layout < 4) is tall; the rest is houses, churches, mills, parks.
@@ -323,10 +344,11 @@ class CityBuilder {
       }
       double ground_y0 = river ? -kDistrictSize / 2 + kPitch : -kDistrictSize / 2;
       double ground_h = kDistrictSize / 2 - ground_y0;
-      rows.push_back({b_.rect(kDistrictSize, ground_h, asphalt_), T(0, ground_y0 + ground_h / 2, 0)});
+      rows.push_back(
+          {b_.rect(kDistrictSize, ground_h, asphalt_), T(0, ground_y0 + ground_h / 2, 0)});
       if (river) {
-        rows.push_back({b_.rect(kDistrictSize, kPitch, water_),
-                        T(0, -kDistrictSize / 2 + kPitch / 2, -0.8)});
+        rows.push_back(
+            {b_.rect(kDistrictSize, kPitch, water_), T(0, -kDistrictSize / 2 + kPitch / 2, -0.8)});
         for (double x : {-kPitch * 2, kPitch * 2})
           rows.push_back({bridge(), T(x, -kDistrictSize / 2 + kPitch / 2, 0)});
       }
@@ -358,13 +380,15 @@ class CityBuilder {
   GraphBuilder& b_;
   CityOptions o_;
   std::map<std::string, Part> memo_;
-  uint32_t brick_, concrete_, stone_, window_, glass_, roof_, door_, asphalt_, sidewalk_,
-      grass_, water_, steel_;
+  uint32_t brick_, concrete_, stone_, window_, glass_, roof_, door_, asphalt_, sidewalk_, grass_,
+      water_, steel_;
 };
 
 }  // namespace
 
-Part build_city(GeneratorContext& ctx, const CityOptions& o) { return CityBuilder(ctx, o).city(); }
+Part build_city(GeneratorContext& ctx, const CityOptions& o) {
+  return CityBuilder(ctx, o).city();
+}
 
 // The scene format's "city" definition: {"type": "city", "size", "seed", "unique"}.
 Part read_city(SceneReader& r, const Json& def, const std::string& w) {

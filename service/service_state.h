@@ -21,7 +21,7 @@ struct ServeOptions {
   double tile_lod_px = 0;   // resolution clipping of tiles (0: exact)
   std::string leaflet_dir = "/usr/share/javascript/leaflet";
   std::string chartjs_dir = "/usr/share/javascript/chart.js";
-  std::string token;    // the editor's bearer token; empty: the editor is off
+  std::string token;  // the editor's bearer token; empty: the editor is off
 };
 
 struct ServiceState {
