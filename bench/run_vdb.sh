@@ -87,25 +87,7 @@ bw_s=$(min $bw_s) vr_s=$(min $vr_s) vr_render_s=$(min $vr_render_s)
 bw_render_s=$(python3 -c "print(f'{$(min $bw_render_s):.3f}')")
 oiiotool "$work/bw.png" -ch R,G,B -o "$work/bw.ppm"
 oiiotool "$work/vr.png" -ch R,G,B -o "$work/vr.ppm"
-agree=$(python3 - "$work/bw.ppm" "$work/vr.ppm" <<'EOF'
-import sys
-def mask(path):
-    data = open(path, 'rb').read()
-    parts, pos = [], 0
-    while len(parts) < 4:  # P6 width height maxval, whitespace separated
-        while data[pos:pos + 1].isspace(): pos += 1
-        end = pos
-        while not data[end:end + 1].isspace(): end += 1
-        parts.append(data[pos:end]); pos = end
-    pos += 1
-    w, h = int(parts[1]), int(parts[2])
-    px = data[pos:pos + 3 * w * h]
-    return [max(px[3 * i:3 * i + 3]) > 8 for i in range(w * h)]
-a, b = mask(sys.argv[1]), mask(sys.argv[2])
-same = sum(x == y for x, y in zip(a, b))
-print(f"{100.0 * same / len(a):.2f} {100.0 * sum(a) / len(a):.1f} {100.0 * sum(b) / len(b):.1f}")
-EOF
-)
+agree=$(python3 bench/mask_agreement.py "$work/bw.ppm" "$work/vr.ppm")
 read -r agree_pct bw_cov vr_cov <<<"$agree"
 
 # --- 3. a large grid through a store --------------------------------------

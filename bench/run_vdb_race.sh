@@ -81,23 +81,7 @@ best() { python3 -c "import sys; print(min(float(a) for a in sys.argv[1:]))" "$@
 # Percentage of pixels whose coverage (any channel above 8/255) agrees.
 masks() {
   oiiotool "$1" -ch R,G,B -o "$WORK/a.ppm" && oiiotool "$2" -ch R,G,B -o "$WORK/b.ppm"
-  python3 - "$WORK/a.ppm" "$WORK/b.ppm" <<'EOF'
-import sys
-def mask(path):
-    data = open(path, 'rb').read()
-    parts, pos = [], 0
-    while len(parts) < 4:
-        while data[pos:pos + 1].isspace(): pos += 1
-        end = pos
-        while not data[end:end + 1].isspace(): end += 1
-        parts.append(data[pos:end]); pos = end
-    pos += 1
-    w, h = int(parts[1]), int(parts[2])
-    px = data[pos:pos + 3 * w * h]
-    return [max(px[3 * i:3 * i + 3]) > 8 for i in range(w * h)]
-a, b = mask(sys.argv[1]), mask(sys.argv[2])
-print(f"{100.0 * sum(x == y for x, y in zip(a, b)) / len(a):.3f}")
-EOF
+  python3 bench/mask_agreement.py "$WORK/a.ppm" "$WORK/b.ppm" | cut -d" " -f1
 }
 
 echo "### Level sets against vdb_render (${SIZE}×${SIZE}, best of $REPEATS alternating)"
