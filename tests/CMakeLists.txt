@@ -43,6 +43,11 @@ foreach(tier unit service process)
       list(APPEND labels slow)
     endif()
     set_tests_properties(\"\${t}\" PROPERTIES LABELS \"\${labels}\")
+    # One local Slurm cluster at a time: two on one host share its cores and
+    # its name, and a slow pair must not look like a hang.
+    if(t MATCHES \"^SlurmShards[.]\")
+      set_tests_properties(\"\${t}\" PROPERTIES RESOURCE_LOCK local_slurm_cluster)
+    endif()
   endforeach()
 endforeach()
 ")

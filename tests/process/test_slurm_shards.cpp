@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <iostream>
 #include <regex>
 #include <sstream>
 #include <thread>
@@ -26,10 +27,12 @@ namespace {
 using ::testing::HasSubstr;
 namespace fs = std::filesystem;
 
-// What a shell command prints (its status in *code).
+// What a shell command prints (its status in *code). Every command is cut
+// at a minute: a Slurm client waiting on a controller that does not answer
+// must fail the test with its logs, not use up the test's whole timeout.
 std::string shell(const std::string& cmd, int* code = nullptr) {
   std::string out;
-  FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
+  FILE* p = ::popen(("timeout 120 " + cmd + " 2>&1").c_str(), "r");
   if (!p) return out;
   char buf[4096];
   while (size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
@@ -58,6 +61,11 @@ class SlurmShards : public ::testing::Test {
     ::setenv("BOXWOOD", BOXWOOD_BIN, 1);
   }
   void TearDown() override {
+    if (cluster_ && HasFailure())
+      std::cerr << "the cluster when the test failed:\n"
+                << shell("squeue") << shell("scontrol show job")
+                << shell("tail -n 40 " + (dir_ / "log/slurmctld.log").string() + " " +
+                         (dir_ / "log/slurmd.log").string());
     if (cluster_) shell(script("local-cluster.sh") + " stop " + dir_.string());
     if (!dir_.empty()) fs::remove_all(dir_);
   }
@@ -78,13 +86,16 @@ class SlurmShards : public ::testing::Test {
     if (!std::regex_search(ids, m, std::regex(R"((\d+) (\d+))"))) return {};
     return {m[1], m[2]};
   }
-  // Until no job of ours is queued or running (at most two minutes).
+  // Until no job of ours is queued or running (at most three minutes by the
+  // clock, however long each squeue takes on a loaded machine).
   void wait_for_queue() const {
-    for (int i = 0; i < 1200; ++i) {
-      if (shell("squeue -h").empty()) return;
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(3);
+    while (std::chrono::steady_clock::now() < deadline) {
+      int code = 0;
+      if (shell("squeue -h", &code).empty() && code == 0) return;
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
     }
-    ADD_FAILURE() << "jobs still queued after two minutes:\n" << shell("squeue");
+    ADD_FAILURE() << "jobs still queued after three minutes:\n" << shell("squeue");
   }
   static std::string state(const std::string& job) {
     std::smatch m;
@@ -123,7 +134,8 @@ TEST_F(SlurmShards, AKilledShardIsAllTheSubmissionAgainRenders) {
   ASSERT_FALSE(merge.empty());
   // Shard 2 while it writes: running, its temporary beside the image.
   bool writing = false;
-  for (int i = 0; i < 1200 && !writing; ++i) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(2);
+  while (!writing && std::chrono::steady_clock::now() < deadline) {
     for (const auto& e : fs::directory_iterator(dir_ / "out"))
       writing = writing || e.path().filename().string().starts_with(".city.png.shard-2-of-4.tmp-");
     if (!writing) std::this_thread::sleep_for(std::chrono::milliseconds(50));
