@@ -51,8 +51,8 @@ figure() {  # NAME TITLE
 commit_line() {
   local commit
   commit=$(git rev-parse --short HEAD 2>/dev/null || echo unknown)
-  if [ -n "$(git status --porcelain -- core scenes server store 2>/dev/null)" ]; then
-    commit="$commit (with uncommitted changes in core/scenes/server/store)"
+  if [ -n "$(git status --porcelain -- base core scenes store frontend imageio service cmd bench 2>/dev/null)" ]; then
+    commit="$commit (with uncommitted source changes)"
   fi
   echo "$commit"
 }
