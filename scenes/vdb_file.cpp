@@ -683,7 +683,7 @@ std::shared_ptr<const VdbGrid> VdbGrid::read(std::shared_ptr<const VdbBytes> byt
           out->resize(n * width);
           if (packed == 0) {
             if (*at + n * width > value.size()) return false;
-            std::memcpy(out->data(), value.data() + *at, n * width);
+            if (n > 0) std::memcpy(out->data(), value.data() + *at, n * width);  // data() may be null
             *at += n * width;
             return true;
           }

@@ -32,8 +32,12 @@ stop() {
   fi
   for f in slurmd slurmctld munged; do
     pid=$(cat "$dir/$f.pid" 2>/dev/null) || continue  # a daemon removes its own on exit
-    for _ in $(seq 50); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
-    kill "$pid" 2>/dev/null || true
+    # Gone when this returns: the caller may remove the folder it writes in.
+    for signal in 0 TERM KILL; do
+      [ "$signal" = 0 ] || kill -"$signal" "$pid" 2>/dev/null || true
+      for _ in $(seq 50); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
+      kill -0 "$pid" 2>/dev/null || break
+    done
     rm -f "$dir/$f.pid"
   done
 }

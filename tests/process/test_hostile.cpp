@@ -27,6 +27,7 @@
 
 #include "frontend/parse_values.h"
 #include "service/serve_limits.h"
+#include "tests/sanitizer_allowance.h"
 #include "tests/serve_process.h"
 #include "tests/store_support.h"
 
@@ -37,15 +38,7 @@ using nlohmann::json;
 using test::ServeProcess;
 using ::testing::HasSubstr;
 
-// Under AddressSanitizer the server's resident size also holds the
-// sanitizer's shadow memory (an eighth of what is mapped), its quarantine of
-// freed blocks (256 MB by default) and red zones around each allocation: an
-// allowance for them keeps the memory bounds meaningful in the ASan pass.
-#if defined(__SANITIZE_ADDRESS__)
-constexpr long kSanitizerAllowanceKb = 768 * 1024;
-#else
-constexpr long kSanitizerAllowanceKb = 0;
-#endif
+using test::kSanitizerAllowanceKb;
 
 void expect_refused_at_once(const test::TempDir& d, const std::vector<std::string>& args,
                             const std::string& what) {

@@ -19,6 +19,7 @@
 #include "imageio/image_io.h"
 #include "imageio/shard_file.h"
 #include "tests/command_run.h"
+#include "tests/sanitizer_allowance.h"
 
 extern char** environ;
 
@@ -186,11 +187,12 @@ TEST_F(RenderShards, AKilledShardLeavesNothingAndIsRenderedByTheRerun) {
 }
 
 // The peak memory of `boxwood args`, in MB, as GNU time reports it (from
-// the kernel's accounting of that process alone), or -1 if it failed.
+// the kernel's accounting of that process alone), or -1 if it failed. Under
+// ASan a small quarantine, so freed bands are not all still held.
 double peak_mb(const std::string& args, const std::string& scratch) {
   std::string report = scratch + "/peak";
-  std::string cmd =
-      "/usr/bin/time -f %M -o " + report + " " + BOXWOOD_BIN + " " + args + " >/dev/null 2>&1";
+  std::string cmd = "ASAN_OPTIONS=\"$ASAN_OPTIONS:quarantine_size_mb=16\" /usr/bin/time -f %M -o " +
+                    report + " " + BOXWOOD_BIN + " " + args + " >/dev/null 2>&1";
   if (std::system(cmd.c_str()) != 0) return -1;
   return std::stod("0" + test::slurp(report)) / 1024;
 }
@@ -208,7 +210,9 @@ TEST_F(RenderShards, AnImageLargerThanItsBandIsNeverHeldWhole) {
   ASSERT_GT(whole, 0);
   ASSERT_GT(banded, 0);
   EXPECT_GT(whole, 128) << "held whole, the image is all there at once";
-  EXPECT_LT(banded, 90) << "one band and the encoder, not the image";
+  EXPECT_LT(banded, 90 + test::kSanitizerAllowanceKb / 1024.0)
+      << "one band and the encoder, not the image";
+  EXPECT_LT(banded + 100, whole) << "the bands hold less than the image";
   EXPECT_EQ(test::slurp(path("whole.png")), test::slurp(path("banded.png")));
 }
 

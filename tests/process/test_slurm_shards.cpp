@@ -67,7 +67,11 @@ class SlurmShards : public ::testing::Test {
                 << shell("tail -n 40 " + (dir_ / "log/slurmctld.log").string() + " " +
                          (dir_ / "log/slurmd.log").string());
     if (cluster_) shell(script("local-cluster.sh") + " stop " + dir_.string());
-    if (!dir_.empty()) fs::remove_all(dir_);
+    std::error_code ignored;  // a daemon that wrote a file as it stopped: try again
+    for (int i = 0; i < 3 && !dir_.empty() && fs::exists(dir_); ++i) {
+      fs::remove_all(dir_, ignored);
+      if (fs::exists(dir_)) std::this_thread::sleep_for(std::chrono::seconds(1));
+    }
   }
 
   static std::string script(const std::string& name) {
