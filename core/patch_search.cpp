@@ -81,8 +81,21 @@ struct PatchSearch::Query {
   // The records from the whole patch (0) down to the one being visited, for
   // carrying normals up to the patch's frame.
   const Node* chain[kMaxPatchDepth + 1];
+  // Where the best hit so far is to be shaded: the surface of record
+  // shade_chain[shade_depth] at (shade_u, shade_v). Its normal is evaluated
+  // once the search is done, not at every hit that improves on the last.
+  const Node* shade_chain[kMaxPatchDepth + 1];
+  int shade_depth = -1;
+  double shade_u = 0, shade_v = 0;
 
   bool done() const { return any && found >= limit; }
+  void shade_at(const Node& rec, int depth, double u, double v) {
+    std::copy(chain, chain + depth, shade_chain);
+    shade_chain[depth] = &rec;
+    shade_depth = depth;
+    shade_u = u;
+    shade_v = v;
+  }
 };
 
 PatchSearch::~PatchSearch() {
@@ -130,9 +143,11 @@ const Node& PatchSearch::child(Query& q, const Node& parent, uint64_t key, int c
   return *s.node;
 }
 
-Vec3 PatchSearch::normal_to_patch(const Query& q, int depth, Vec3 n) const {
+Vec3 PatchSearch::shading_normal(const Query& q) const {
+  const Node* const* chain = q.shade_chain;
+  Vec3 n = patch_normal(PatchView(*chain[q.shade_depth]).surface(), q.shade_u, q.shade_v);
   // The whole patch's record (depth 0) is in the patch's own frame.
-  for (int d = depth; d >= 1; --d) n = PatchView(*q.chain[d]).entry_normal(n);
+  for (int d = q.shade_depth; d >= 1; --d) n = PatchView(*chain[d]).entry_normal(n);
   return normalize(n);
 }
 
@@ -145,6 +160,7 @@ bool PatchSearch::nearest(NodeSource& nodes, NodeId id, const Node& patch, const
   search(q, rec, id);
   if (!(q.best.t < kInfinity)) return false;
   *hit = q.best;
+  hit->normal = shading_normal(q);
   return true;
 }
 
@@ -232,25 +248,21 @@ void PatchSearch::piece(Query& q, const Node& rec, int c, const Ray& ray, uint64
   PieceHit h;
   PieceMeet meet = intersect_piece(p, ray, q.r.tmin, q.tmax, &h);
   if (meet == PieceMeet::Miss) return;
-  BezierPatch s;
-  bool have_surface = false;
   if (meet == PieceMeet::Grazing) {
     // Newton brings the surface to within a thousandth of the tolerance.
     double dlen = length(ray.d);
     double precision = std::max(1e-3 * q.r.tol_px * footprint * dlen, 1e-12 * (dlen + 1));
-    s = view.surface();
-    have_surface = true;
-    if (!intersect_surface(s, p, h.u, h.v, ray, q.r.tmin, q.tmax, precision, &h)) return;
+    if (!intersect_surface(view.surface(), p, h.u, h.v, ray, q.r.tmin, q.tmax, precision, &h))
+      return;
   }
   if (q.any) {
     q.found++;
     return;
   }
   if (h.t >= q.tmax) return;
-  if (!have_surface) s = view.surface();
   q.tmax = h.t;
   q.best.t = h.t;
-  q.best.normal = normal_to_patch(q, depth - (c < 0 ? 0 : 1), patch_normal(s, h.u, h.v));
+  q.shade_at(rec, depth - (c < 0 ? 0 : 1), h.u, h.v);
   double fp_hit = q.r.width0 + q.r.spread * std::max(h.t, 0.0);
   q.best.uncertainty = 2 * (p.deviation / length(ray.d) + q.r.tol_px * fp_hit);
   q.best.surface = path;
@@ -263,8 +275,7 @@ void PatchSearch::clip(Query& q, const Node& rec, int c, double t0, double size,
   if (t0 >= q.tmax) return;
   q.tmax = t0;
   q.best.t = t0;
-  q.best.normal = normal_to_patch(
-      q, depth - 1, patch_normal(PatchView(rec).surface(), child_u0(c) + 0.25, child_v0(c) + 0.25));
+  q.shade_at(rec, depth - 1, child_u0(c) + 0.25, child_v0(c) + 0.25);
   q.best.uncertainty = size;
   q.best.surface = path;
   q.best.depth = depth;

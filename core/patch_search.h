@@ -81,7 +81,8 @@ class PatchSearch {
              double footprint);
   void clip(Query& q, const Node& record, int child, double t0, double size, uint64_t path,
             int depth);
-  Vec3 normal_to_patch(const Query& q, int depth, Vec3 n) const;
+  // The best hit's normal, in the patch's frame.
+  Vec3 shading_normal(const Query& q) const;
 
   std::array<Slot, kSlots> slots_;
   std::vector<NodePtr> released_;  // replaced in this ray: freed at the next

@@ -1,5 +1,6 @@
 #include "core/render.h"
 #include "base/hash.h"
+#include "base/prefault.h"
 
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
@@ -45,6 +46,14 @@ int64_t scatter_step(int64_t n) {
   auto step = std::max<int64_t>(1, static_cast<int64_t>(static_cast<double>(n) * 0.6180339887));
   while (std::gcd(step, n) != 1) ++step;
   return step;
+}
+
+// v as n zeros, its memory prefaulted before it is filled.
+void zeroed(std::vector<float>& v, size_t n) {
+  v.clear();
+  v.reserve(n);
+  prefault(v.data(), n * sizeof(float));
+  v.resize(n, 0.f);
 }
 
 void check(const RenderSettings& s) {
@@ -132,8 +141,12 @@ RenderResult render(const Scene& scene, const View& view, const RenderSettings& 
     s.trace->start(std::move(first));
   }
   RenderResult result;
-  result.image = Image(s.width, s.height);
-  result.coverage.assign(static_cast<size_t>(pixels), 0.f);
+  // The output's pages mapped in one call each rather than trapped one by one
+  // as the zero fill touches them (a few percent of a 1024² render here).
+  result.image.width = s.width;
+  result.image.height = s.height;
+  zeroed(result.image.rgb, static_cast<size_t>(pixels) * 3);
+  zeroed(result.coverage, static_cast<size_t>(pixels));
   std::atomic<int> done{0};
   std::atomic<bool> stop{false};
   std::mutex progress_mutex;

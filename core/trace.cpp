@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 
 #include "core/expander.h"
@@ -77,6 +78,13 @@ Frame child_frame(const Node& node, uint32_t i, const Frame& parent) {
   const ChildBlock& b = node.children.block_at(i / kBlockLanes);
   const LinearBlock* l = b.linear == kNoLinear ? nullptr : &node.children.linear(b);
   return {nullptr, l, i % kBlockLanes, &parent, extend_path(parent.path, i)};
+}
+
+// The size of pierced child c along its ray (world units, the world ray's
+// direction being unit length), against pixel footprints: computed only where
+// resolution clipping or a point-box needs it (two square roots).
+double child_size(const Node& node, const ChildHit& c) {
+  return 2 * length(node.children.half(c.edge)) / length(c.ray.d);
 }
 
 }  // namespace
@@ -175,9 +183,8 @@ size_t Tracer::gather(RayType type, const Node& node, const Ray& r, double tmin,
 // expansion — unless the deferred node is under tol_px pixel footprints, when
 // its box is the point-box the paper's subdivision ends at (its expansion's
 // surface is within tolerance of it).
-Tracer::Reached Tracer::reach_child(const Node& node, const Candidate& c, double size,
-                                    double footprint, double tol_px, NodePtr* hold,
-                                    const Node** child) {
+Tracer::Reached Tracer::reach_child(const Node& node, const Candidate& c, double footprint,
+                                    double tol_px, NodePtr* hold, const Node** child) {
   NodeId id = node.children.id(c.edge);
   if (node.inline_children.empty()) {
     *hold = scene_.nodes->get(id);
@@ -187,7 +194,8 @@ Tracer::Reached Tracer::reach_child(const Node& node, const Candidate& c, double
   }
   if ((*child)->kind != NodeKind::Deferred) return Reached::Node;
   if ((*child)->expander == kExpanderBezier) return Reached::Patch;
-  if (tol_px > 0 && size < tol_px * footprint && !expander((*child)->expander).loads_only())
+  if (tol_px > 0 && child_size(node, c) < tol_px * footprint &&
+      !expander((*child)->expander).loads_only())
     return Reached::PointBox;
   *hold = scene_.nodes->expand(id, **child);
   *child = hold->get();
@@ -239,7 +247,10 @@ void Tracer::record_surface(NearestSearch& s, double t, const Frame& f, int dept
   s.best.t = t;
   s.tmax = t;
   s.best.normal = f.normal_to_world(at.normal);
-  s.best.geom_normal = f.normal_to_world(at.geom_normal);
+  // Most surfaces (patches, flat boxes) give one normal for both: carried once.
+  s.best.geom_normal = std::memcmp(&at.geom_normal, &at.normal, sizeof(Vec3)) == 0
+                           ? s.best.normal
+                           : f.normal_to_world(at.geom_normal);
   s.best.material = at.material;
   s.best.surface = at.surface;
   s.best.depth = depth;
@@ -305,17 +316,18 @@ void Tracer::nearest_below(NearestSearch& s, const Node& node, const Ray& r, con
     assert(i == begin || scratch_[i - 1].t0 <= c.t0);
     if (c.t0 > s.tmax) break;  // in order: the rest are farther still
     Frame cf = child_frame(node, c.edge, f);
-    // The child's size along the ray, against one pixel's footprint where the
-    // ray enters it (both in world units).
-    double size = 2 * length(node.children.half(c.edge)) / length(c.ray.d);
     double footprint = s.fp.width0 + s.fp.spread * std::max(c.t0, 0.0);
-    if (s.fp.lod_px > 0 && c.t0 > 0 && size < s.fp.lod_px * footprint) {
-      record_summary(s, std::max(c.t0, s.tmin), cf, depth + 1, node.children.summary(c.edge), size);
-      continue;
+    if (s.fp.lod_px > 0 && c.t0 > 0) {
+      double size = child_size(node, c);
+      if (size < s.fp.lod_px * footprint) {
+        record_summary(s, std::max(c.t0, s.tmin), cf, depth + 1, node.children.summary(c.edge),
+                       size);
+        continue;
+      }
     }
     NodePtr hold;
     const Node* child;
-    Reached how = reach_child(node, c, size, footprint, s.fp.tol_px, &hold, &child);
+    Reached how = reach_child(node, c, footprint, s.fp.tol_px, &hold, &child);
     if (how == Reached::Patch) {
       nearest_patch(s, *child, node.children.id(c.edge), c, cf, depth + 1);
       continue;
@@ -323,7 +335,8 @@ void Tracer::nearest_below(NearestSearch& s, const Node& node, const Ray& r, con
     if (how == Reached::PointBox) {
       if (cf.path != s.exclude && c.t0 > s.tmin) {
         Vec3 n = child->summary.normal;
-        record_surface(s, c.t0, cf, depth + 1, {n, n, size, cf.path, child->material});
+        record_surface(s, c.t0, cf, depth + 1,
+                       {n, n, child_size(node, c), cf.path, child->material});
       }
       continue;
     }
@@ -358,11 +371,10 @@ void Tracer::any_below(AnySearch& s, const Node& node, const Ray& r, const Frame
     Candidate c = scratch_[i];  // a copy: children push onto scratch_
     if (c.t0 > s.tmax) continue;
     Frame cf = child_frame(node, c.edge, f);
-    double size = 2 * length(node.children.half(c.edge)) / length(c.ray.d);
     double footprint = s.fp.width0 + s.fp.spread * std::max(c.t0, 0.0);
     NodePtr hold;
     const Node* child;
-    Reached how = reach_child(node, c, size, footprint, s.fp.tol_px, &hold, &child);
+    Reached how = reach_child(node, c, footprint, s.fp.tol_px, &hold, &child);
     if (how == Reached::Patch) {
       // An opaque patch stops the light at its first piece; a transparent
       // one attenuates it at every piece the ray meets.

@@ -119,8 +119,8 @@ class Tracer {
                 bool sorted);
   // A patch is searched by its own code (core/patch_search.h).
   enum class Reached { Node, PointBox, Patch };
-  Reached reach_child(const Node& node, const Candidate& c, double size, double footprint,
-                      double tol_px, NodePtr* hold, const Node** child);
+  Reached reach_child(const Node& node, const Candidate& c, double footprint, double tol_px,
+                      NodePtr* hold, const Node** child);
 
   PatchRay patch_ray(const Candidate& c, double tmin, double tmax, const Footprint& fp,
                      const Frame& f, uint64_t exclude) const;
