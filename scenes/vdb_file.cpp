@@ -438,6 +438,7 @@ void VdbBytes::read(uint64_t offset, size_t n, void* out) const {
   if (offset > size_ || n > size_ - offset)
     fail(name_ + ": truncated (needs bytes up to " + std::to_string(offset + n) + ", has " +
          std::to_string(size_) + ")");
+  if (n == 0) return;  // out may be an empty vector's null data()
   if (fd_ < 0) {
     std::memcpy(out, memory_.data() + offset, n);
     return;
@@ -683,7 +684,8 @@ std::shared_ptr<const VdbGrid> VdbGrid::read(std::shared_ptr<const VdbBytes> byt
           out->resize(n * width);
           if (packed == 0) {
             if (*at + n * width > value.size()) return false;
-            if (n > 0) std::memcpy(out->data(), value.data() + *at, n * width);  // data() may be null
+            if (n > 0)
+              std::memcpy(out->data(), value.data() + *at, n * width);  // data() may be null
             *at += n * width;
             return true;
           }
@@ -710,7 +712,7 @@ std::shared_ptr<const VdbGrid> VdbGrid::read(std::shared_ptr<const VdbBytes> byt
           if (!(g->compression_ & kCompressActiveMask))
             std::fill(g->leaf_metadata_.begin(), g->leaf_metadata_.end(), kNoMaskAndAllVals);
           sizes.resize(n);
-          std::memcpy(sizes.data(), raw_sizes.data(), n * 8);
+          if (n > 0) std::memcpy(sizes.data(), raw_sizes.data(), n * 8);
         }
       }
     }
