@@ -8,6 +8,7 @@
 
 #include "base/atomic_file.h"
 #include "base/fingerprint.h"
+#include "base/huge_heap.h"
 #include "cmd/commands.h"
 #include "core/render.h"
 #include "frontend/band_render.h"
@@ -98,6 +99,9 @@ void progress_bar(int done, int total) {
 }
 
 int run_render(const RenderArgs& a) {
+  // A render is one process that only grows: its image and blocks on huge
+  // pages (base/huge_heap.h).
+  reserve_huge_heap(size_t{512} << 20);
   Size2 size = parse_size("--size", a.size);
   if (a.spp < 1 || a.spp > 65536) throw std::invalid_argument("--spp must be from 1 to 65536");
   if (a.fov_given && !(a.fov > 0 && a.fov < 180))
