@@ -1,6 +1,8 @@
 #include "imageio/image_writer.h"
 
 #include <algorithm>
+#include <array>
+#include <bit>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -16,6 +18,52 @@ uint8_t to_srgb8(float v) {
   double x = std::clamp(static_cast<double>(v), 0.0, 1.0);
   double s = x <= 0.0031308 ? 12.92 * x : 1.055 * std::pow(x, 1 / 2.4) - 0.055;
   return static_cast<uint8_t>(std::lround(s * 255));
+}
+
+namespace {
+
+// Non-negative floats are ordered as their bits are.
+uint32_t bits_of(float v) {
+  return std::bit_cast<uint32_t>(v);
+}
+
+struct SrgbTable {
+  static constexpr uint32_t kOne = 0x3F800000;  // 1.0f
+  static constexpr int kShift = 15;             // buckets of 2^15 floats
+  std::array<float, 257> least{};               // least[k]: the least v with code k (256: none)
+  std::vector<uint8_t> start;                   // the code at each bucket's first float
+
+  SrgbTable() : start((kOne >> kShift) + 1) {
+    least[0] = 0;
+    for (int k = 1; k <= 255; ++k) {
+      uint32_t lo = bits_of(least[static_cast<size_t>(k - 1)]), hi = kOne;  // code(hi) = 255
+      while (lo < hi) {
+        uint32_t mid = lo + (hi - lo) / 2;
+        if (to_srgb8(std::bit_cast<float>(mid)) >= k)
+          hi = mid;
+        else
+          lo = mid + 1;
+      }
+      least[static_cast<size_t>(k)] = std::bit_cast<float>(lo);
+    }
+    least[256] = INFINITY;
+    for (size_t i = 0; i < start.size(); ++i)
+      start[i] = to_srgb8(std::bit_cast<float>(static_cast<uint32_t>(i << kShift)));
+  }
+  uint8_t code(float v) const {
+    if (!(v > 0)) return 0;  // NaN too, as lround's domain error gives on x86
+    if (v >= 1) return 255;
+    unsigned k = start[bits_of(v) >> kShift];
+    while (v >= least[k + 1]) ++k;
+    return static_cast<uint8_t>(k);
+  }
+};
+
+}  // namespace
+
+void to_srgb8(const float* linear, size_t n, uint8_t* out) {
+  static const SrgbTable table;
+  for (size_t i = 0; i < n; ++i) out[i] = table.code(linear[i]);
 }
 
 ImageWriter::ImageWriter(const std::string& path, int width, int height)
@@ -74,7 +122,7 @@ void ImageWriter::write_rows(const Image& rows) {
     const size_t samples = rows.rgb.size();
     if (srgb8_) {
       srgb_.resize(samples);
-      for (size_t i = 0; i < samples; ++i) srgb_[i] = to_srgb8(rows.rgb[i]);
+      to_srgb8(rows.rgb.data(), samples, srgb_.data());
     }
     if (png_) {
       for (int y = 0; y < rows.height; ++y)

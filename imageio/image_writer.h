@@ -58,5 +58,9 @@ class ImageWriter {
 
 // The 8-bit sRGB encoding of a linear sample (clamped to [0, 1]).
 uint8_t to_srgb8(float linear);
+// to_srgb8 of each of n samples, the same bytes without a pow per sample: by
+// table, from the least sample that gives each code (to_srgb8 never falls as
+// its argument grows; tests check the two agree).
+void to_srgb8(const float* linear, size_t n, uint8_t* out);
 
 }  // namespace boxwood

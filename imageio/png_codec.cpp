@@ -59,6 +59,10 @@ bool PngRowWriter::start(int width, int height) {
                PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
                PNG_FILTER_TYPE_DEFAULT);
   png_set_sRGB(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
+  // One filter, the previous-pixel difference: libpng's default tries all five
+  // on every row and keeps the best, several times the encoding's cost for a
+  // few percent of its size on renders.
+  png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
   png_write_info(png, info);
   return true;
 }

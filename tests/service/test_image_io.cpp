@@ -3,11 +3,13 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <bit>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 
 #include "imageio/image_io.h"
+#include "imageio/image_writer.h"
 #include "imageio/png_codec.h"
 
 namespace boxwood {
@@ -68,6 +70,31 @@ TEST_F(ImageIo, PngBytesAreTheEightBitSamples) {
   EXPECT_EQ(back.px, px.px);
   // Encoding is a pure function of the pixels: tiles' ETags rely on it.
   EXPECT_EQ(encode_png(px), encode_png(back));
+}
+
+// The table's codes are the formula's: around every code's least sample (a
+// few floats either side), at a million spread samples, and outside [0, 1].
+TEST(Srgb8, TheTableGivesTheFormulasCodes) {
+  std::vector<float> v = {0.f, -0.f, -1.f, 1.f, 2.f, 1e-30f, INFINITY, -INFINITY};
+  for (int i = 0; i <= 1000000; ++i) v.push_back(static_cast<float>(i) / 1000000.f);
+  for (int k = 1; k <= 255; ++k) {
+    // The least float of code k, by bisection over the floats in (0, 1].
+    uint32_t lo = 0, hi = 0x3F800000;
+    while (lo < hi) {
+      uint32_t mid = lo + (hi - lo) / 2;
+      if (to_srgb8(std::bit_cast<float>(mid)) >= k)
+        hi = mid;
+      else
+        lo = mid + 1;
+    }
+    for (uint32_t b = lo > 64 ? lo - 64 : 0; b <= lo + 64 && b <= 0x3F800000; ++b)
+      v.push_back(std::bit_cast<float>(b));
+  }
+  std::vector<uint8_t> fast(v.size());
+  to_srgb8(v.data(), v.size(), fast.data());
+  size_t differ = 0;
+  for (size_t i = 0; i < v.size(); ++i) differ += fast[i] != to_srgb8(v[i]);
+  EXPECT_EQ(differ, 0u);
 }
 
 TEST_F(ImageIo, BadFilesAreClearErrors) {
