@@ -122,6 +122,7 @@ Hit Tracer::nearest(RayType type, const Ray& world, double tmin, double tmax, co
   Ray r;
   NodePtr root;
   if (enter_root(type, world, tmin, tmax, &r, &root)) nearest_below(s, *root, r, root_frame(), 0);
+  kept_.end_ray();
   return s.best;
 }
 
@@ -131,6 +132,7 @@ double Tracer::transmittance(RayType type, const Ray& world, double tmin, double
   Ray r;
   NodePtr root;
   if (enter_root(type, world, tmin, tmax, &r, &root)) any_below(s, *root, r, root_frame(), 0);
+  kept_.end_ray();
   return s.transmit;
 }
 
@@ -189,6 +191,10 @@ Tracer::Reached Tracer::reach_child(const Node& node, const Candidate& c, double
   if ((*child)->expander == kExpanderBezier) return Reached::Patch;
   if (tol_px > 0 && size < tol_px * footprint && !expander((*child)->expander).loads_only())
     return Reached::PointBox;
+  if (scene_.nodes->keeps_expansions()) {
+    *child = &kept_.get(*scene_.nodes, id, **child);  // held by kept_ through this ray
+    return Reached::Node;
+  }
   *hold = scene_.nodes->expand(id, **child);
   *child = hold->get();
   return Reached::Node;

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "core/gather.h"
+#include "core/kept_expansions.h"
 #include "core/patch_search.h"
 #include "core/scene.h"
 #include "core/terminal.h"
@@ -142,6 +143,7 @@ class Tracer {
   double volume_step_ = 1, volume_cutoff_ = 0;
   std::vector<Candidate> scratch_;
   PatchSearch patches_;
+  KeptExpansions kept_;  // deferred nodes' expansions, across rays
 };
 
 }  // namespace boxwood
