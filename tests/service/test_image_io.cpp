@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
-#include <bit>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -72,23 +71,15 @@ TEST_F(ImageIo, PngBytesAreTheEightBitSamples) {
   EXPECT_EQ(encode_png(px), encode_png(back));
 }
 
-// The table's codes are the formula's: around every code's least sample (a
-// few floats either side), at a million spread samples, and outside [0, 1].
+// The table's codes are the formula's: at a million spread samples, at every
+// float of each millionth of [0, 1] where the code steps, and outside [0, 1].
 TEST(Srgb8, TheTableGivesTheFormulasCodes) {
   std::vector<float> v = {0.f, -0.f, -1.f, 1.f, 2.f, 1e-30f, INFINITY, -INFINITY};
-  for (int i = 0; i <= 1000000; ++i) v.push_back(static_cast<float>(i) / 1000000.f);
-  for (int k = 1; k <= 255; ++k) {
-    // The least float of code k, by bisection over the floats in (0, 1].
-    uint32_t lo = 0, hi = 0x3F800000;
-    while (lo < hi) {
-      uint32_t mid = lo + (hi - lo) / 2;
-      if (to_srgb8(std::bit_cast<float>(mid)) >= k)
-        hi = mid;
-      else
-        lo = mid + 1;
-    }
-    for (uint32_t b = lo > 64 ? lo - 64 : 0; b <= lo + 64 && b <= 0x3F800000; ++b)
-      v.push_back(std::bit_cast<float>(b));
+  for (int i = 0; i < 1000000; ++i) {
+    float a = static_cast<float>(i) / 1e6f, b = static_cast<float>(i + 1) / 1e6f;
+    v.push_back(a);
+    if (to_srgb8(a) != to_srgb8(b))
+      for (float x = std::nextafter(a, 2.f); x < b; x = std::nextafter(x, 2.f)) v.push_back(x);
   }
   std::vector<uint8_t> fast(v.size());
   to_srgb8(v.data(), v.size(), fast.data());
