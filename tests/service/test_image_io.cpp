@@ -8,6 +8,7 @@
 #include <fstream>
 
 #include "imageio/image_io.h"
+#include "imageio/image_writer.h"
 #include "imageio/png_codec.h"
 
 namespace boxwood {
@@ -68,6 +69,23 @@ TEST_F(ImageIo, PngBytesAreTheEightBitSamples) {
   EXPECT_EQ(back.px, px.px);
   // Encoding is a pure function of the pixels: tiles' ETags rely on it.
   EXPECT_EQ(encode_png(px), encode_png(back));
+}
+
+// The table's codes are the formula's: at a million spread samples, at every
+// float of each millionth of [0, 1] where the code steps, and outside [0, 1].
+TEST(Srgb8, TheTableGivesTheFormulasCodes) {
+  std::vector<float> v = {0.f, -0.f, -1.f, 1.f, 2.f, 1e-30f, INFINITY, -INFINITY};
+  for (int i = 0; i < 1000000; ++i) {
+    float a = static_cast<float>(i) / 1e6f, b = static_cast<float>(i + 1) / 1e6f;
+    v.push_back(a);
+    if (to_srgb8(a) != to_srgb8(b))
+      for (float x = std::nextafter(a, 2.f); x < b; x = std::nextafter(x, 2.f)) v.push_back(x);
+  }
+  std::vector<uint8_t> fast(v.size());
+  to_srgb8(v.data(), v.size(), fast.data());
+  size_t differ = 0;
+  for (size_t i = 0; i < v.size(); ++i) differ += fast[i] != to_srgb8(v[i]);
+  EXPECT_EQ(differ, 0u);
 }
 
 TEST_F(ImageIo, BadFilesAreClearErrors) {
