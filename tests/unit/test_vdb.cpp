@@ -310,7 +310,9 @@ TEST(VdbFog, MediumAbsorbsAndScattersOnlyWhenPlanned) {
     if (std::fabs(with.rgb[i] - without.rgb[i]) > 1e-3) ++changed;
   EXPECT_GT(changed, with.rgb.size() / 20);  // the fog covers a good part of the view
   // Under a budget some blocks are evicted and read again: the same image.
-  Rendered budget = render_vdb(fog, with.cache.peak_bytes * 2 / 3, 4);
+  // One thread, since each tracer keeps its last 16 blocks pinned across
+  // rays (core/kept_expansions.h): four could pin every block of this grid.
+  Rendered budget = render_vdb(fog, with.cache.peak_bytes / 3, 1);
   EXPECT_GT(budget.cache.evictions, 0u);
   EXPECT_EQ(budget.rgb, with.rgb);
 }
