@@ -25,10 +25,12 @@ NodePtr NodeSource::expand(NodeId, const Node& deferred) {
   return expand_uncached(deferred);
 }
 
+void MemoryGraph::missing(NodeId id) {
+  throw std::runtime_error("node " + std::to_string(id) + " missing");
+}
+
 NodePtr MemoryGraph::get(NodeId id) {
-  if (id - first_ >= nodes_.size())  // ids below first_ wrap around
-    throw std::runtime_error("node " + std::to_string(id) + " missing");
-  return NodePtr(NodePtr{}, &nodes_[id - first_]);  // aliasing, no control block
+  return NodePtr(NodePtr{}, &node(id));  // aliasing, no control block
 }
 
 }  // namespace boxwood

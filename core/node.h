@@ -70,6 +70,7 @@ struct Node {
 void add_inline_child(Node& parent, Node child, const Affine& to_child);
 
 using NodePtr = std::shared_ptr<const Node>;
+class MemoryGraph;
 
 // Memory a node occupies, what a working set's byte budget counts.
 size_t node_bytes(const Node& n);
@@ -103,12 +104,22 @@ class NodeSource {
   virtual void note_reuse(NodeId /*id*/, const Node& /*expansion*/) {}
   virtual void add_reuses(uint64_t /*n*/) {}
   virtual CacheCounters cache_counters() const { return {}; }
+  // The graph whose nodes get() hands out as they are, unpinned and for as
+  // long as this source lives, if there is one: a search may then read them
+  // in place, with no virtual call and no NodePtr per child (what get() would
+  // count or trace for such a node is nothing).
+  virtual const MemoryGraph* resident_graph() const { return nullptr; }
 };
 
 // All nodes in memory, ids being indices. Handing out a node costs no atomic
 // reference count: the graph outlives every render that uses it.
 class MemoryGraph final : public NodeSource {
  public:
+  // Node `id`; throws std::runtime_error when it is not held.
+  const Node& node(NodeId id) const {
+    if (id - first_ >= nodes_.size()) missing(id);  // ids below first_ wrap around
+    return nodes_[id - first_];
+  }
   NodeId add(Node n) {
     nodes_.push_back(std::move(n));
     return first_ + nodes_.size() - 1;
@@ -117,6 +128,7 @@ class MemoryGraph final : public NodeSource {
   const Node& at(NodeId id) const { return nodes_.at(id - first_); }
   size_t size() const { return nodes_.size(); }  // nodes held
   NodePtr get(NodeId id) override;
+  const MemoryGraph* resident_graph() const override { return this; }
 
   // The ids held are first_id() .. end_id()-1. A streaming build (GraphSink)
   // writes the nodes out and releases them; the numbering goes on.
@@ -128,6 +140,7 @@ class MemoryGraph final : public NodeSource {
   }
 
  private:
+  [[noreturn]] static void missing(NodeId id);
   std::vector<Node> nodes_;
   NodeId first_ = 0;
 };

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 
 #include "core/expander.h"
@@ -79,6 +80,15 @@ Frame child_frame(const Node& node, uint32_t i, const Frame& parent) {
   return {nullptr, l, i % kBlockLanes, &parent, extend_path(parent.path, i)};
 }
 
+// The child's size along the ray, against one pixel's footprint where the
+// ray enters it (both in world units). Only resolution clipping and the
+// subdivision tolerance need them: a search with neither skips the roots.
+void child_extent(const Node& node, const ChildHit& c, const Footprint& fp, double* size,
+                  double* footprint) {
+  *size = 2 * length(node.children.half(c.edge)) / length(c.ray.d);
+  *footprint = fp.width0 + fp.spread * std::max(c.t0, 0.0);
+}
+
 }  // namespace
 
 // The nearest hit in [tmin, tmax]: tmax shrinks to the best hit so far, so
@@ -104,24 +114,25 @@ struct Tracer::AnySearch {
   bool done() const { return transmit <= cutoff; }
 };
 
-bool Tracer::enter_root(RayType type, const Ray& world, double tmin, double tmax, Ray* local,
-                        NodePtr* root) {
+// The root node, or null when the ray misses its box.
+const Node* Tracer::enter_root(RayType type, const Ray& world, double tmin, double tmax, Ray* local,
+                               NodePtr* hold) {
   counters_.rays[static_cast<int>(type)]++;
   counters_.box_tests[static_cast<int>(type)]++;
   scratch_.clear();
   *local = transform(scene_.root.to_child, world);
   Interval iv;
-  if (!slab_test(scene_.root.child_half, *local, tmin, tmax, &iv)) return false;
-  *root = scene_.nodes->get(scene_.root.child);
-  return true;
+  if (!slab_test(scene_.root.child_half, *local, tmin, tmax, &iv)) return nullptr;
+  return fetch(scene_.root.child, hold);
 }
 
 Hit Tracer::nearest(RayType type, const Ray& world, double tmin, double tmax, const Footprint& fp,
                     uint64_t exclude, std::vector<VolumeStep>* volume) {
   NearestSearch s{type, tmin, tmax, fp, exclude, volumes_ ? volume : nullptr, {}};
   Ray r;
-  NodePtr root;
-  if (enter_root(type, world, tmin, tmax, &r, &root)) nearest_below(s, *root, r, root_frame(), 0);
+  NodePtr hold;
+  if (const Node* root = enter_root(type, world, tmin, tmax, &r, &hold))
+    nearest_below(s, *root, r, root_frame(), 0);
   return s.best;
 }
 
@@ -129,8 +140,9 @@ double Tracer::transmittance(RayType type, const Ray& world, double tmin, double
                              const Footprint& fp, uint64_t exclude) {
   AnySearch s{type, tmin, tmax, fp, exclude, volume_cutoff_};
   Ray r;
-  NodePtr root;
-  if (enter_root(type, world, tmin, tmax, &r, &root)) any_below(s, *root, r, root_frame(), 0);
+  NodePtr hold;
+  if (const Node* root = enter_root(type, world, tmin, tmax, &r, &hold))
+    any_below(s, *root, r, root_frame(), 0);
   return s.transmit;
 }
 
@@ -180,8 +192,7 @@ Tracer::Reached Tracer::reach_child(const Node& node, const Candidate& c, double
                                     const Node** child) {
   NodeId id = node.children.id(c.edge);
   if (node.inline_children.empty()) {
-    *hold = scene_.nodes->get(id);
-    *child = hold->get();
+    *child = fetch(id, hold);
   } else {
     *child = &node.inline_children[c.edge];
   }
@@ -239,7 +250,9 @@ void Tracer::record_surface(NearestSearch& s, double t, const Frame& f, int dept
   s.best.t = t;
   s.tmax = t;
   s.best.normal = f.normal_to_world(at.normal);
-  s.best.geom_normal = f.normal_to_world(at.geom_normal);
+  // A flat face's two normals are one: carried once, the same bits.
+  bool same = std::memcmp(&at.normal, &at.geom_normal, sizeof(Vec3)) == 0;
+  s.best.geom_normal = same ? s.best.normal : f.normal_to_world(at.geom_normal);
   s.best.material = at.material;
   s.best.surface = at.surface;
   s.best.depth = depth;
@@ -305,10 +318,8 @@ void Tracer::nearest_below(NearestSearch& s, const Node& node, const Ray& r, con
     assert(i == begin || scratch_[i - 1].t0 <= c.t0);
     if (c.t0 > s.tmax) break;  // in order: the rest are farther still
     Frame cf = child_frame(node, c.edge, f);
-    // The child's size along the ray, against one pixel's footprint where the
-    // ray enters it (both in world units).
-    double size = 2 * length(node.children.half(c.edge)) / length(c.ray.d);
-    double footprint = s.fp.width0 + s.fp.spread * std::max(c.t0, 0.0);
+    double size = 0, footprint = 0;
+    if (s.fp.lod_px > 0 || s.fp.tol_px > 0) child_extent(node, c, s.fp, &size, &footprint);
     if (s.fp.lod_px > 0 && c.t0 > 0 && size < s.fp.lod_px * footprint) {
       record_summary(s, std::max(c.t0, s.tmin), cf, depth + 1, node.children.summary(c.edge), size);
       continue;
@@ -358,8 +369,8 @@ void Tracer::any_below(AnySearch& s, const Node& node, const Ray& r, const Frame
     Candidate c = scratch_[i];  // a copy: children push onto scratch_
     if (c.t0 > s.tmax) continue;
     Frame cf = child_frame(node, c.edge, f);
-    double size = 2 * length(node.children.half(c.edge)) / length(c.ray.d);
-    double footprint = s.fp.width0 + s.fp.spread * std::max(c.t0, 0.0);
+    double size = 0, footprint = 0;
+    if (s.fp.tol_px > 0) child_extent(node, c, s.fp, &size, &footprint);
     NodePtr hold;
     const Node* child;
     Reached how = reach_child(node, c, size, footprint, s.fp.tol_px, &hold, &child);

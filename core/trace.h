@@ -74,7 +74,8 @@ constexpr int kMaxDepth = 1000;
 
 class Tracer {
  public:
-  Tracer(const Scene& scene, TraceCounters& counters) : scene_(scene), counters_(counters) {}
+  Tracer(const Scene& scene, TraceCounters& counters)
+      : scene_(scene), counters_(counters), resident_(scene.nodes->resident_graph()) {}
 
   // Nearest hit in [tmin, tmax], ignoring surface `exclude` (0: none). With
   // `volume` (and volumes enabled), the steps through media in front of the
@@ -111,14 +112,21 @@ class Tracer {
   // faces as box tests), the children a ray
   // pierces (appended to scratch_ from the returned index) and the node behind
   // a pierced child.
-  bool enter_root(RayType type, const Ray& world, double tmin, double tmax, Ray* local,
-                  NodePtr* root);
+  const Node* enter_root(RayType type, const Ray& world, double tmin, double tmax, Ray* local,
+                         NodePtr* hold);
   Frame root_frame() const;
   void count_visit(RayType type, int depth, const Node& node);
   size_t gather(RayType type, const Node& node, const Ray& r, double tmin, double tmax,
                 bool sorted);
   // A patch is searched by its own code (core/patch_search.h).
   enum class Reached { Node, PointBox, Patch };
+  // Node `id`, read in place from a resident graph or else fetched (and
+  // pinned by `hold`).
+  const Node* fetch(NodeId id, NodePtr* hold) {
+    if (resident_) return &resident_->node(id);
+    *hold = scene_.nodes->get(id);
+    return hold->get();
+  }
   Reached reach_child(const Node& node, const Candidate& c, double size, double footprint,
                       double tol_px, NodePtr* hold, const Node** child);
 
@@ -138,6 +146,7 @@ class Tracer {
 
   const Scene& scene_;
   TraceCounters& counters_;
+  const MemoryGraph* resident_;  // null: nodes come through scene_.nodes->get
   bool volumes_ = false;
   double volume_step_ = 1, volume_cutoff_ = 0;
   std::vector<Candidate> scratch_;

@@ -67,6 +67,11 @@ class WorkingSet final : public NodeSource {
   void note_reuse(NodeId id, const Node& expansion) override;
   void add_reuses(uint64_t n) override { reuses_ += n; }
   CacheCounters cache_counters() const override;
+  // In front of a source that holds its nodes, get() passes through: so
+  // does this.
+  const MemoryGraph* resident_graph() const override {
+    return loader_ ? nullptr : nodes_->resident_graph();
+  }
 
   // What a block counts against the budget: its nodes (node_bytes) and the
   // cache's own bookkeeping for it.
