@@ -127,8 +127,8 @@ class Tracer {
     *hold = scene_.nodes->get(id);
     return hold->get();
   }
-  Reached reach_child(const Node& node, const Candidate& c, double size, double footprint,
-                      double tol_px, NodePtr* hold, const Node** child);
+  Reached reach_child(const Node& node, const Candidate& c, double footprint, double tol_px,
+                      NodePtr* hold, const Node** child);
 
   PatchRay patch_ray(const Candidate& c, double tmin, double tmax, const Footprint& fp,
                      const Frame& f, uint64_t exclude) const;
