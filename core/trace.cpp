@@ -112,24 +112,25 @@ struct Tracer::AnySearch {
   bool done() const { return transmit <= cutoff; }
 };
 
-bool Tracer::enter_root(RayType type, const Ray& world, double tmin, double tmax, Ray* local,
-                        NodePtr* root) {
+// The root node, or null when the ray misses its box.
+const Node* Tracer::enter_root(RayType type, const Ray& world, double tmin, double tmax, Ray* local,
+                               NodePtr* hold) {
   counters_.rays[static_cast<int>(type)]++;
   counters_.box_tests[static_cast<int>(type)]++;
   scratch_.clear();
   *local = transform(scene_.root.to_child, world);
   Interval iv;
-  if (!slab_test(scene_.root.child_half, *local, tmin, tmax, &iv)) return false;
-  *root = scene_.nodes->get(scene_.root.child);
-  return true;
+  if (!slab_test(scene_.root.child_half, *local, tmin, tmax, &iv)) return nullptr;
+  return fetch(scene_.root.child, hold);
 }
 
 Hit Tracer::nearest(RayType type, const Ray& world, double tmin, double tmax, const Footprint& fp,
                     uint64_t exclude, std::vector<VolumeStep>* volume) {
   NearestSearch s{type, tmin, tmax, fp, exclude, volumes_ ? volume : nullptr, {}};
   Ray r;
-  NodePtr root;
-  if (enter_root(type, world, tmin, tmax, &r, &root)) nearest_below(s, *root, r, root_frame(), 0);
+  NodePtr hold;
+  if (const Node* root = enter_root(type, world, tmin, tmax, &r, &hold))
+    nearest_below(s, *root, r, root_frame(), 0);
   kept_.end_ray();
   return s.best;
 }
@@ -138,8 +139,9 @@ double Tracer::transmittance(RayType type, const Ray& world, double tmin, double
                              const Footprint& fp, uint64_t exclude) {
   AnySearch s{type, tmin, tmax, fp, exclude, volume_cutoff_};
   Ray r;
-  NodePtr root;
-  if (enter_root(type, world, tmin, tmax, &r, &root)) any_below(s, *root, r, root_frame(), 0);
+  NodePtr hold;
+  if (const Node* root = enter_root(type, world, tmin, tmax, &r, &hold))
+    any_below(s, *root, r, root_frame(), 0);
   kept_.end_ray();
   return s.transmit;
 }
@@ -189,8 +191,7 @@ Tracer::Reached Tracer::reach_child(const Node& node, const Candidate& c, double
                                     double tol_px, NodePtr* hold, const Node** child) {
   NodeId id = node.children.id(c.edge);
   if (node.inline_children.empty()) {
-    *hold = scene_.nodes->get(id);
-    *child = hold->get();
+    *child = fetch(id, hold);
   } else {
     *child = &node.inline_children[c.edge];
   }
