@@ -1,30 +1,48 @@
 #include "core/kept_expansions.h"
 
+#include <cassert>
+
 #include "base/hash.h"
 
 namespace boxwood {
+
+KeptExpansions::KeptExpansions(size_t slots) : slots_(slots) {
+  assert(slots > 0 && (slots & (slots - 1)) == 0);
+}
 
 void KeptExpansions::flush() {
   if (source_ && reuses_) source_->add_reuses(reuses_);
   reuses_ = 0;
 }
 
-const Node& KeptExpansions::get(NodeSource& nodes, NodeId id, const Node& deferred) {
+void KeptExpansions::begin(NodeSource& nodes) {
+  released_.clear();
   if (source_ != &nodes) {
     flush();
-    for (Slot& s : slots_)
-      if (s.node) released_.push_back(std::move(s.node));
     source_ = &nodes;
+    for (Slot& s : slots_) s.node.reset();
+  } else if (!nodes.keeps_expansions()) {
+    for (Slot& s : slots_) s.node.reset();
   }
-  Slot& s = slots_[mix64(id) & (kSlots - 1)];
-  if (s.node && s.id == id) {
-    nodes.note_reuse(id, *s.node);
-    reuses_++;
-    return *s.node;
-  }
+}
+
+KeptExpansions::Slot& KeptExpansions::slot(uint64_t key) {
+  return slots_[mix64(key) & (slots_.size() - 1)];
+}
+
+const Node* KeptExpansions::find(uint64_t key) {
+  Slot& s = slot(key);
+  if (!s.node || s.key != key) return nullptr;
+  source_->note_reuse(key, *s.node);
+  reuses_++;
+  return s.node.get();
+}
+
+const Node& KeptExpansions::keep(uint64_t key, const Node& deferred) {
+  Slot& s = slot(key);
   if (s.node) released_.push_back(std::move(s.node));
-  s.node = nodes.expand(id, deferred);
-  s.id = id;
+  s.node = source_->expand(key, deferred);
+  s.key = key;
   return *s.node;
 }
 

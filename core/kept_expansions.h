@@ -1,12 +1,15 @@
-// Expansions a tracer holds on to across rays. Reaching a deferred node
-// through the working set takes its stripe's lock, a hash look-up, a move in
-// its LRU list and a shared reference count: for a VDB block that neighbouring
-// rays reach again and again, from every thread at once, that is most of the
-// cost of reaching it. A few slots kept per tracer serve those repeats; each
-// is reported to the source as the access it stands for (note_reuse), so
-// the access trace and the hit count are what they would have been.
+// Expansions a search holds on to: a few slots, by key, of what a source's
+// expand() gave. Reaching a deferred node through the working set takes its
+// stripe's lock, a hash look-up, a move in its LRU list and a shared
+// reference count; for what neighbouring rays (or one ray's steps down a
+// patch) reach again and again, from every thread at once, that is most of
+// the cost of reaching it. Each access a slot serves is reported to the
+// source as the access it stands for (note_reuse), so the access trace and
+// the hit count are what they would have been. The tracer keeps a few VDB
+// blocks and other deferred nodes across rays (core/trace.h); the patch search
+// keeps its sub-patch records (core/patch_search.h).
 #pragma once
-#include <array>
+#include <cstdint>
 #include <vector>
 
 #include "core/node.h"
@@ -15,28 +18,37 @@ namespace boxwood {
 
 class KeptExpansions {
  public:
-  KeptExpansions() = default;
+  // `slots` a power of two.
+  explicit KeptExpansions(size_t slots);
   KeptExpansions(const KeptExpansions&) = delete;
   KeptExpansions& operator=(const KeptExpansions&) = delete;
   ~KeptExpansions() { flush(); }
 
-  // The expansion of `deferred` (cached under `id`) from `nodes`, which must
-  // keep expansions: a kept one, or nodes.expand's, then kept. It stays valid
-  // until end_ray(), whatever is asked for meanwhile.
-  const Node& get(NodeSource& nodes, NodeId id, const Node& deferred);
-  // After each ray: the expansions its look-ups displaced are let go.
-  void end_ray() { released_.clear(); }
+  // Before each search from `nodes`: the expansions the last search
+  // displaced are let go, and a source that does not keep expansions keeps
+  // none from one search to the next.
+  void begin(NodeSource& nodes);
+  // The expansion kept under `key` (its reuse reported), or null. What this
+  // and keep() return stays valid until the next begin().
+  const Node* find(uint64_t key);
+  // Expands `deferred` (cached under `key` by the source) and keeps it.
+  const Node& keep(uint64_t key, const Node& deferred);
+  // find(key), or else keep(key, deferred).
+  const Node& get(uint64_t key, const Node& deferred) {
+    const Node* kept = find(key);
+    return kept ? *kept : keep(key, deferred);
+  }
 
  private:
-  void flush();
-
   struct Slot {
-    NodeId id = 0;
+    uint64_t key = 0;
     NodePtr node;
   };
-  static constexpr size_t kSlots = 16;
-  std::array<Slot, kSlots> slots_;
-  std::vector<NodePtr> released_;  // displaced in this ray: freed at its end
+  Slot& slot(uint64_t key);
+  void flush();
+
+  std::vector<Slot> slots_;
+  std::vector<NodePtr> released_;  // displaced since begin(): freed at the next
   NodeSource* source_ = nullptr;   // whose expansions the slots hold
   uint64_t reuses_ = 0;            // accesses served here, not yet added to source_'s hits
 };

@@ -70,7 +70,6 @@ int pierce_children(const float* boxes, const Ray& r, double tmin, double tmax, 
 }  // namespace
 
 struct PatchSearch::Query {
-  NodeSource& nodes;
   const PatchRay& r;
   PatchCounts& counts;
   uint32_t material;
@@ -98,49 +97,10 @@ struct PatchSearch::Query {
   }
 };
 
-PatchSearch::~PatchSearch() {
-  flush_reuses();
-}
-
-void PatchSearch::flush_reuses() {
-  if (source_ && reuses_) source_->add_reuses(reuses_);
-  reuses_ = 0;
-}
-
-void PatchSearch::begin(NodeSource& nodes) {
-  if (source_ != &nodes) {
-    flush_reuses();
-    for (Slot& s : slots_) s.node.reset();
-    source_ = &nodes;
-  }
-  released_.clear();
-  if (!nodes.keeps_expansions())
-    for (Slot& s : slots_) s.node.reset();
-}
-
-const Node& PatchSearch::reuse(Query& q, const Slot& s) {
-  q.nodes.note_reuse(s.key, *s.node);
-  reuses_++;
-  return *s.node;
-}
-
-const Node& PatchSearch::root(Query& q, NodeId id, const Node& patch) {
-  Slot& s = slots_[mix64(id) & (kSlots - 1)];
-  if (s.node && s.key == id) return reuse(q, s);
-  if (s.node) released_.push_back(std::move(s.node));
-  s.node = q.nodes.expand(id, patch);
-  s.key = id;
-  return *s.node;
-}
-
-const Node& PatchSearch::child(Query& q, const Node& parent, uint64_t key, int c) {
-  Slot& s = slots_[mix64(key) & (kSlots - 1)];
-  if (s.node && s.key == key) return reuse(q, s);
-  if (s.node) released_.push_back(std::move(s.node));
+const Node& PatchSearch::child(const Node& parent, uint64_t key, int c) {
+  if (const Node* kept = kept_.find(key)) return *kept;
   patch_child_node(parent, c, &scratch_);
-  s.node = q.nodes.expand(key, scratch_);
-  s.key = key;
-  return *s.node;
+  return kept_.keep(key, scratch_);
 }
 
 Vec3 PatchSearch::shading_normal(const Query& q) const {
@@ -153,9 +113,9 @@ Vec3 PatchSearch::shading_normal(const Query& q) const {
 
 bool PatchSearch::nearest(NodeSource& nodes, NodeId id, const Node& patch, const PatchRay& r,
                           PatchHit* hit, PatchCounts& counts) {
-  begin(nodes);
-  Query q{nodes, r, counts, patch.material, false, 1, 0, r.tmax, {}, {}};
-  const Node& rec = root(q, id, patch);
+  kept_.begin(nodes);
+  Query q{r, counts, patch.material, false, 1, 0, r.tmax, {}, {}};
+  const Node& rec = kept_.get(id, patch);
   q.chain[0] = &rec;
   search(q, rec, id);
   if (!(q.best.t < kInfinity)) return false;
@@ -166,9 +126,9 @@ bool PatchSearch::nearest(NodeSource& nodes, NodeId id, const Node& patch, const
 
 int PatchSearch::crossings(NodeSource& nodes, NodeId id, const Node& patch, const PatchRay& r,
                            int limit, PatchCounts& counts) {
-  begin(nodes);
-  Query q{nodes, r, counts, patch.material, true, limit, 0, r.tmax, {}, {}};
-  const Node& rec = root(q, id, patch);
+  kept_.begin(nodes);
+  Query q{r, counts, patch.material, true, limit, 0, r.tmax, {}, {}};
+  const Node& rec = kept_.get(id, patch);
   q.chain[0] = &rec;
   search(q, rec, id);
   return q.found;
@@ -230,7 +190,7 @@ void PatchSearch::visit(Query& q, const Node& rec, const Ray& ray, uint64_t key,
       continue;
     }
     uint64_t ckey = child_key(key, c.q);
-    const Node& kid = child(q, rec, ckey, c.q);
+    const Node& kid = child(rec, ckey, c.q);
     q.chain[depth + 1] = &kid;
     visit(q, kid, PatchView(kid).entry_ray(ray), ckey, cpath, depth + 1);
   }

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/kept_expansions.h"
 #include "core/node.h"
 #include "core/ray.h"
 
@@ -51,7 +52,6 @@ class PatchSearch {
   PatchSearch() = default;
   PatchSearch(const PatchSearch&) = delete;
   PatchSearch& operator=(const PatchSearch&) = delete;
-  ~PatchSearch();
 
   // The nearest hit on the patch `patch` (a deferred node of kExpanderBezier,
   // its expansion cached under `id`) within [tmin, tmax].
@@ -64,17 +64,8 @@ class PatchSearch {
 
  private:
   struct Query;
-  struct Slot {
-    uint64_t key = 0;
-    NodePtr node;
-  };
-  static constexpr size_t kSlots = 256;
-
-  void begin(NodeSource& nodes);
-  const Node& reuse(Query& q, const Slot& s);
-  void flush_reuses();
-  const Node& root(Query& q, NodeId id, const Node& patch);
-  const Node& child(Query& q, const Node& parent, uint64_t key, int child);
+  // Sub-patch `child` of `parent`, its expansion cached under `key`.
+  const Node& child(const Node& parent, uint64_t key, int child);
   void search(Query& q, const Node& record, uint64_t key);
   void visit(Query& q, const Node& record, const Ray& ray, uint64_t key, uint64_t path, int depth);
   void piece(Query& q, const Node& record, int child, const Ray& ray, uint64_t path, int depth,
@@ -84,11 +75,8 @@ class PatchSearch {
   // The best hit's normal, in the patch's frame.
   Vec3 shading_normal(const Query& q) const;
 
-  std::array<Slot, kSlots> slots_;
-  std::vector<NodePtr> released_;  // replaced in this ray: freed at the next
-  Node scratch_;                   // a child's deferred node, made on a miss
-  NodeSource* source_ = nullptr;   // whose expansions the slots hold
-  uint64_t reuses_ = 0;            // accesses the slots served, not yet added to source_'s hits
+  KeptExpansions kept_{256};  // records of this tracer's patches, across rays
+  Node scratch_;              // a child's deferred node, made on a miss
 };
 
 }  // namespace boxwood

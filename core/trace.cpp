@@ -129,9 +129,9 @@ Hit Tracer::nearest(RayType type, const Ray& world, double tmin, double tmax, co
   NearestSearch s{type, tmin, tmax, fp, exclude, volumes_ ? volume : nullptr, {}};
   Ray r;
   NodePtr hold;
+  kept_.begin(*scene_.nodes);
   if (const Node* root = enter_root(type, world, tmin, tmax, &r, &hold))
     nearest_below(s, *root, r, root_frame(), 0);
-  kept_.end_ray();
   return s.best;
 }
 
@@ -140,9 +140,9 @@ double Tracer::transmittance(RayType type, const Ray& world, double tmin, double
   AnySearch s{type, tmin, tmax, fp, exclude, volume_cutoff_};
   Ray r;
   NodePtr hold;
+  kept_.begin(*scene_.nodes);
   if (const Node* root = enter_root(type, world, tmin, tmax, &r, &hold))
     any_below(s, *root, r, root_frame(), 0);
-  kept_.end_ray();
   return s.transmit;
 }
 
@@ -201,7 +201,7 @@ Tracer::Reached Tracer::reach_child(const Node& node, const Candidate& c, double
       !expander((*child)->expander).loads_only())
     return Reached::PointBox;
   if (scene_.nodes->keeps_expansions()) {
-    *child = &kept_.get(*scene_.nodes, id, **child);  // held by kept_ through this ray
+    *child = &kept_.get(id, **child);  // held by kept_ through this ray
     return Reached::Node;
   }
   *hold = scene_.nodes->expand(id, **child);

@@ -152,7 +152,7 @@ class Tracer {
   double volume_step_ = 1, volume_cutoff_ = 0;
   std::vector<Candidate> scratch_;
   PatchSearch patches_;
-  KeptExpansions kept_;  // deferred nodes' expansions, across rays
+  KeptExpansions kept_{16};  // deferred nodes' expansions, across rays
 };
 
 }  // namespace boxwood
