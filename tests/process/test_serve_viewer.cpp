@@ -191,8 +191,16 @@ TEST(ServeViewer, ZoomsInThroughTheTilePyramidInHeadlessChromium) {
   EXPECT_NE(m->body.find("boxwood_http_requests_total{route=\"tile\",status=\"200\"}"),
             std::string::npos);
 
-  // The screenshot is a picture: the map area has many distinct colours and
-  // real contrast (a blank or error page has a handful).
+  // The screenshot is a picture: the map area has many distinct colours, real
+  // contrast and no black holes (a blank or error page has a handful of
+  // colours; a tile not yet arrived is black). Taken once every tile
+  // in view after the pan has arrived and faded in, not while some are black.
+  EXPECT_TRUE(
+      b.wait_for("const t = [...document.querySelectorAll('.leaflet-tile')]; return "
+                 "t.length > 0 && t.every(e => e.classList.contains('leaflet-tile-loaded') "
+                 "&& getComputedStyle(e).opacity === '1');",
+                 60))
+      << "tiles still loading after a minute";
   std::string png = base64_decode(b.session("GET", "/screenshot").get<std::string>());
   std::string path = ::testing::TempDir() + "/boxwood_viewer_shot.png";
   std::ofstream(path, std::ios::binary) << png;
@@ -200,6 +208,7 @@ TEST(ServeViewer, ZoomsInThroughTheTilePyramidInHeadlessChromium) {
   ASSERT_GT(shot.width, 400);
   std::set<int> colours;
   double lo = 1e9, hi = -1e9;
+  size_t samples = 0, black = 0;
   for (int y = 0; y < shot.height; y += 3)
     for (int x = 0; x < shot.width * 6 / 10; x += 3) {
       Color c = shot.get(x, y);
@@ -208,9 +217,13 @@ TEST(ServeViewer, ZoomsInThroughTheTilePyramidInHeadlessChromium) {
       double l = c.x + c.y + c.z;
       lo = std::min(lo, l);
       hi = std::max(hi, l);
+      samples++;
+      black += l < 0.05;
     }
-  EXPECT_GT(colours.size(), 50u) << "the screenshot (" << path << ") looks blank";
+  // A flat-shaded city at zoom 5 has some 30-40 colours at this quantisation.
+  EXPECT_GT(colours.size(), 20u) << "the screenshot (" << path << ") looks blank";
   EXPECT_GT(hi - lo, 0.5) << path;
+  EXPECT_LT(black, samples / 10) << "tiles missing from the screenshot (" << path << ")";
 }
 
 }  // namespace
