@@ -11,6 +11,7 @@ endif()
 
 option(BOXWOOD_SANITIZE "address,undefined | thread | empty" "")
 set(BOXWOOD_SANITIZE "" CACHE STRING "Sanitizers: address,undefined or thread")
+option(BOXWOOD_BENCH_PROGRAMS "Build the race and benchmark programs in bench/" ON)
 
 # Warnings are errors for the project's own code only (applied per target).
 # Designated initialisers name only the members they set and leave the rest

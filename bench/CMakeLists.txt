@@ -6,6 +6,12 @@ add_library(boxwood_bench_report report/table.cpp report/plot.cpp report/ladder.
 boxwood_target(boxwood_bench_report)
 target_link_libraries(boxwood_bench_report PUBLIC boxwood_core)
 
+# The programs below race peers and time knobs; no test runs them, so the
+# sanitizer builds leave them out (a sixth of their build time).
+if(NOT BOXWOOD_BENCH_PROGRAMS)
+  return()
+endif()
+
 # Micro-benchmarks (Google Benchmark). Built with the project so they cannot
 # rot, never run by ctest: run build/bin/boxwood_micro by hand. The reports
 # of docs/BENCHMARKS.md come from `boxwood bench` (bench/run_foundation.sh).
