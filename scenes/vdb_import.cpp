@@ -15,6 +15,9 @@
 #include <mutex>
 #include <sstream>
 #include <stdexcept>
+#if defined(__SANITIZE_THREAD__)
+#include <tbb/global_control.h>
+#endif
 
 namespace boxwood {
 
@@ -22,7 +25,17 @@ namespace {
 
 void init_openvdb() {
   static std::once_flag once;
-  std::call_once(once, [] { openvdb::initialize(); });
+  std::call_once(once, [] {
+#if defined(__SANITIZE_THREAD__)
+    // OpenVDB's tools build trees on oneTBB tasks, and Debian's libtbb and
+    // libopenvdb are not instrumented: ThreadSanitizer cannot see the joins
+    // and reported a tree as raced when this thread then wrote it out (when
+    // the writer's stack had left its history, so the suppressions could not
+    // match). Under TSan those tools run on the calling thread.
+    static const tbb::global_control serial(tbb::global_control::max_allowed_parallelism, 1);
+#endif
+    openvdb::initialize();
+  });
 }
 
 // A dodecahedron and a sphere, joined, with a spherical bite taken out: a

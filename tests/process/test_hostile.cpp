@@ -250,6 +250,12 @@ TEST(ServeCrash, KillsDuringEditsServeOnlyCommittedStates) {
       }
     });
     if (round % 2 == 0) {
+      // Two edits acknowledged in every such round, however slow the build
+      // (TSan made 11 in 25 rounds on a loaded machine), then a random moment.
+      const int before = edits;
+      const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+      while (edits < before + 2 && std::chrono::steady_clock::now() < give_up)
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
       std::this_thread::sleep_for(std::chrono::milliseconds(100 + rng() % 900));
     } else {
       kill_inside_a_commit(db, std::chrono::seconds(3));
