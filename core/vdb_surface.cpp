@@ -240,7 +240,7 @@ Vec3 zero_hull_size(const Corners& c) {
 }  // namespace
 
 Node make_voxel_block(std::array<int, 3> origin, Vec3 centre, Vec3 half, const Summary& summary,
-                      std::span<const VdbLeafSamples> leaves, VdbAccuracy accuracy,
+                      size_t count, const VdbLeafSource& leaf, VdbAccuracy accuracy,
                       uint32_t material) {
   Node out = block_terminal(TerminalKind::VoxelCells, half, summary, material);
   // Which leaves hold surface, and where: their cells' mask and hull.
@@ -249,10 +249,11 @@ Node make_voxel_block(std::array<int, 3> origin, Vec3 centre, Vec3 half, const S
     int lo[3] = {8, 8, 8}, hi[3] = {0, 0, 0};
     int slot = 0;
   };
-  std::vector<Surface> surface(leaves.size());
+  std::vector<Surface> surface(count);
   size_t kept = 0;
-  for (size_t i = 0; i < leaves.size(); ++i) {
-    const VdbLeafSamples& l = leaves[i];
+  VdbLeafSamples l;  // one leaf at a time: it stays in the cache
+  for (size_t i = 0; i < count; ++i) {
+    leaf(i, l);
     Surface& f = surface[i];
     int s[3];
     for (int a = 0; a < 3; ++a) {
@@ -289,10 +290,12 @@ Node make_voxel_block(std::array<int, 3> origin, Vec3 centre, Vec3 half, const S
       }
     if (f.lo[0] <= f.hi[0]) ++kept;
   }
-  // The header and the table, then a record per leaf with surface.
-  out.params.reserve(kHeader + kTableBytes / 8 + kept * kRecordDoubles);
+  // The header and the table, then a record per leaf with surface, each
+  // written in place.
+  const size_t front = kHeader + kTableBytes / 8;  // the header and the table
+  out.params.reserve(front + kept * kRecordDoubles);
   prefault(out.params.data(), out.params.capacity() * sizeof(double));
-  out.params.assign(kHeader + kTableBytes / 8, 0.0);
+  out.params.assign(front + kept * kRecordDoubles, 0.0);
   double* p = out.params.data();
   p[kAccuracy] = static_cast<double>(accuracy);
   for (int a = 0; a < 3; ++a) {
@@ -300,18 +303,18 @@ Node make_voxel_block(std::array<int, 3> origin, Vec3 centre, Vec3 half, const S
     p[kOrigin + static_cast<size_t>(a)] = origin[static_cast<size_t>(a)];
   }
   std::array<uint16_t, kVdbSlotCount> table{};
-  alignas(8) unsigned char rec[kRecordBytes];
   kept = 0;
   Vec3 hull_lo{kVdbBlockDim, kVdbBlockDim, kVdbBlockDim}, hull_hi{0, 0, 0};
-  for (size_t i = 0; i < leaves.size(); ++i) {
+  for (size_t i = 0; i < count; ++i) {
     const Surface& f = surface[i];
     if (f.lo[0] > f.hi[0]) continue;  // no surface
     if (table[static_cast<size_t>(f.slot)] != 0)
       throw std::invalid_argument("two leaves in one slot of a voxel block");
+    unsigned char* rec = bytes(out) + kTableBytes + kept * kRecordBytes;
     table[static_cast<size_t>(f.slot)] = static_cast<uint16_t>(++kept);
-    std::memset(rec, 0, sizeof rec);
+    leaf(i, l);
     std::memcpy(rec + kMaskAt, f.mask.data(), 64);
-    std::memcpy(rec + kSamplesAt, leaves[i].values.data(), kVdbLeafValues * 4);
+    std::memcpy(rec + kSamplesAt, l.values.data(), kVdbLeafValues * 4);
     for (int a = 0; a < 3; ++a)
       rec[kHullAt + static_cast<size_t>(a)] = static_cast<uint8_t>(f.lo[a]),
                     rec[kHullAt + 3 + static_cast<size_t>(a)] = static_cast<uint8_t>(f.hi[a]);
@@ -323,8 +326,6 @@ Node make_voxel_block(std::array<int, 3> origin, Vec3 centre, Vec3 half, const S
                                       static_cast<double>(f.lo[2])});
     hull_hi = vmax(hull_hi, at + Vec3{static_cast<double>(f.hi[0]), static_cast<double>(f.hi[1]),
                                       static_cast<double>(f.hi[2])});
-    const auto* words = reinterpret_cast<const double*>(rec);
-    out.params.insert(out.params.end(), words, words + kRecordDoubles);
   }
   out.params[kLeafCount] = static_cast<double>(kept);
   for (int a = 0; a < 3; ++a)
@@ -402,7 +403,7 @@ bool intersect_voxel_block(const Node& n, const Ray& r, double tmin, double tmax
   const double q[3] = {qv.x, qv.y, qv.z}, d[3] = {r.d.x, r.d.y, r.d.z};
   double inv[3], qs[3], ds[3], invs[3];
   for (int a = 0; a < 3; ++a) {
-    inv[a] = d[a] != 0 ? 1 / d[a] : INFINITY;
+    inv[a] = slab.parallel[a] ? INFINITY : slab.inv[a];  // 1 / d[a], divided once
     qs[a] = q[a] / kVdbLeafDim, ds[a] = d[a] / kVdbLeafDim, invs[a] = inv[a] * kVdbLeafDim;
   }
   const unsigned char* table = bytes(n);
@@ -415,7 +416,8 @@ bool intersect_voxel_block(const Node& n, const Ray& r, double tmin, double tmax
       [&](int sx, int sy, int sz, double t0, double t1) {
         uint16_t e = load<uint16_t>(table + 2 * static_cast<size_t>(slot_index(sx, sy, sz)));
         if (e == 0) return true;
-        LeafView leaf = leaf_view(n, e - 1u);
+        // The table and the records agree (check_voxel_block): the slot is (sx, sy, sz).
+        LeafView leaf{table + kTableBytes + (e - 1u) * kRecordBytes, sx, sy, sz};
         Interval iv;
         if (!slab_test(leaf.hull_lo(), leaf.hull_hi(), slab, t0, t1, &iv)) return true;
         const double oc[3] = {q[0] - sx * 8, q[1] - sy * 8, q[2] - sz * 8};

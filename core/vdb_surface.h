@@ -8,6 +8,7 @@
 // and a point-box of the paper's kind; a ray walks the block's slots, then a
 // leaf's cells, in order, and the first cell it hits is the nearest.
 #pragma once
+#include <functional>
 #include <span>
 #include <string>
 
@@ -26,12 +27,18 @@ enum class VdbAccuracy { Box = 0, Refined = 1 };
 // ([0, 8]³) and the sum of their unit gradients at the cells' centres.
 bool vdb_leaf_surface(const VdbLeafSamples& leaf, Vec3* lo, Vec3* hi, Vec3* normal_sum, int* cells);
 
+// A block's leaves, one at a time: sets leaf k's samples (k < the count). It
+// may be asked for a leaf twice and must then give the same.
+using VdbLeafSource = std::function<void(size_t k, VdbLeafSamples& out)>;
+
 // The block of the level-1 node at index `origin` (a multiple of 128) from
-// its leaves (leaves without surface are left out), as a terminal whose frame
-// is index space moved by -centre, of box `half` and summary `summary` (the
-// deferred node's, so a parent's copy of them stays true).
+// its `count` leaves (leaves without surface are left out), as a terminal
+// whose frame is index space moved by -centre, of box `half` and summary
+// `summary` (the deferred node's, so a parent's copy of them stays true).
+// Each leaf is gathered into a buffer that stays in the cache, once to find
+// its surface cells and, if it has any, once more straight into its record.
 Node make_voxel_block(std::array<int, 3> origin, Vec3 centre, Vec3 half, const Summary& summary,
-                      std::span<const VdbLeafSamples> leaves, VdbAccuracy accuracy,
+                      size_t count, const VdbLeafSource& leaf, VdbAccuracy accuracy,
                       uint32_t material);
 
 // Empty when n's parameters are a voxel block's, else why not.

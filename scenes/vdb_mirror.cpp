@@ -160,69 +160,88 @@ class OpenGrids {
   std::map<Key, std::shared_ptr<const VdbGrid>> grids_;
 };
 
-// The 9³ samples of every leaf of level-1 node `node` (its own 8³ values and
-// one more a side from its neighbours, as OpenVDB's accessor gives them).
-// A block's leaves while it is made: kept per thread and reused, not zeroed
-// (every sample is set), so making blocks one after another does not fault
-// fresh pages in each time.
-struct LeafSamples {
-  std::unique_ptr<VdbLeafSamples[]> leaves;
-  std::unique_ptr<float[]> own;  // the leaves' own values, 512 each
-  size_t capacity = 0, count = 0;
-  std::span<const VdbLeafSamples> span() const { return {leaves.get(), count}; }
-  void reserve(size_t n) {
-    if (n <= capacity) return;
-    leaves.reset(new VdbLeafSamples[n]);
-    own.reset(new float[n * 512]);
-    capacity = n;
-  }
-};
-
-const LeafSamples& leaf_samples(const VdbGrid& g, const VdbTree::Internal& node) {
-  thread_local LeafSamples out;
-  const VdbTree& t = g.tree();
-  size_t count = 0;
-  for (uint64_t w : node.child_mask) count += static_cast<size_t>(std::popcount(w));
-  out.reserve(count);
-  out.count = count;
-  auto own = [&](size_t k) { return out.own.get() + k * 512; };
-  g.read_leaves(node.first_child, count, own(0));
-  std::map<int64_t, std::array<float, 512>> outside;  // neighbours in other nodes
-  std::array<std::array<float, 512>, 8> constant;     // a tile's or the background's value
-  VdbGrid::Accessor acc(g);
-  for (size_t k = 0; k < count; ++k) {
-    const VdbTree::Leaf& leaf = t.leaves[node.first_child + k];
-    VdbCoord o = leaf.origin;
-    // The leaves holding the samples one past each face, edge and corner:
-    // one of this node's, another's, or none (a tile or the background,
-    // whose one value fills that stretch).
-    const float* near[8];
-    for (int n = 0; n < 8; ++n) {
-      VdbCoord c{o[0] + 8 * (n >> 2), o[1] + 8 * ((n >> 1) & 1), o[2] + 8 * (n & 1)};
-      int64_t i = n == 0 ? static_cast<int64_t>(node.first_child + k) : acc.leaf_at(c);
-      if (i < 0) {
-        constant[static_cast<size_t>(n)].fill(acc.value(c));
-        near[n] = constant[static_cast<size_t>(n)].data();
-      } else if (static_cast<uint64_t>(i) - node.first_child < count) {
-        near[n] = own(static_cast<size_t>(i) - node.first_child);
-      } else {
-        auto [it, added] = outside.try_emplace(i);
-        if (added) g.read_leaf(static_cast<size_t>(i), it->second.data());
-        near[n] = it->second.data();
+// The 9³ samples of each leaf of level-1 node `node` (its own 8³ values and
+// one more a side from its neighbours, as OpenVDB's accessor gives them): the
+// leaves' own values are read once, with where each leaf's neighbours are;
+// gather(k, out) then makes leaf k's samples, as often as asked.
+class BlockLeaves {
+ public:
+  BlockLeaves(const VdbGrid& g, const VdbTree::Internal& node) {
+    const VdbTree& t = g.tree();
+    for (uint64_t w : node.child_mask) count_ += static_cast<size_t>(std::popcount(w));
+    // Kept per thread and reused, not zeroed (every value is set), so making
+    // blocks one after another does not fault fresh pages in each time.
+    thread_local std::vector<float> own;
+    thread_local std::vector<Near> near;
+    own.resize(count_ * 512);
+    near.resize(count_);
+    own_ = own.data(), near_ = near.data();
+    g.read_leaves(node.first_child, count_, own_);
+    VdbGrid::Accessor acc(g);
+    for (size_t k = 0; k < count_; ++k) {
+      VdbCoord o = t.leaves[node.first_child + k].origin;
+      // The leaves holding the samples one past each face, edge and corner:
+      // one of this node's, another's, or none (a tile or the background,
+      // whose one value fills that stretch).
+      Near& nk = near_[k];
+      nk.origin = {o[0], o[1], o[2]};
+      for (int n = 0; n < 8; ++n) {
+        VdbCoord c{o[0] + 8 * (n >> 2), o[1] + 8 * ((n >> 1) & 1), o[2] + 8 * (n & 1)};
+        int64_t i = n == 0 ? static_cast<int64_t>(node.first_child + k) : acc.leaf_at(c);
+        if (i < 0) {
+          nk.values[n] = nullptr;
+          nk.constant[n] = acc.value(c);
+        } else if (static_cast<uint64_t>(i) - node.first_child < count_) {
+          nk.values[n] = own_ + (static_cast<size_t>(i) - node.first_child) * 512;
+        } else {
+          auto [it, added] = outside_.try_emplace(i);
+          if (added) g.read_leaf(static_cast<size_t>(i), it->second.data());
+          nk.values[n] = it->second.data();  // a map's elements stay put
+        }
       }
     }
-    VdbLeafSamples& s = out.leaves[k];
-    s.origin = {o[0], o[1], o[2]};
+  }
+  size_t count() const { return count_; }
+
+  void gather(size_t k, VdbLeafSamples& s) const {
+    const Near& nk = near_[k];
+    s.origin = nk.origin;
     for (int x = 0; x < kVdbSamples; ++x)
       for (int y = 0; y < kVdbSamples; ++y) {
         int n = (x >> 3) << 2 | (y >> 3) << 1;
-        const float* row = near[n] + ((x & 7) << 6 | (y & 7) << 3);
+        int at = (x & 7) << 6 | (y & 7) << 3;
         float* to = &s.at(x, y, 0);
-        std::memcpy(to, row, kVdbLeafDim * sizeof(float));
-        to[kVdbLeafDim] = near[n | 1][(x & 7) << 6 | (y & 7) << 3];
+        if (nk.values[n])
+          std::memcpy(to, nk.values[n] + at, kVdbLeafDim * sizeof(float));
+        else
+          std::fill(to, to + kVdbLeafDim, nk.constant[n]);
+        to[kVdbLeafDim] = nk.values[n | 1] ? nk.values[n | 1][at] : nk.constant[n | 1];
       }
   }
-  return out;
+
+ private:
+  struct Near {
+    std::array<int, 3> origin;
+    const float* values[8];  // null: the constant
+    float constant[8];
+  };
+  size_t count_ = 0;
+  float* own_;
+  Near* near_;
+  std::map<int64_t, std::array<float, 512>> outside_;  // neighbours in other nodes
+};
+
+// Every leaf's samples at once (what a fog block takes), kept per thread and
+// reused like BlockLeaves' buffers.
+std::span<const VdbLeafSamples> all_samples(const BlockLeaves& leaves) {
+  thread_local std::unique_ptr<VdbLeafSamples[]> out;
+  thread_local size_t capacity = 0;
+  if (leaves.count() > capacity) {
+    out.reset(new VdbLeafSamples[leaves.count()]);
+    capacity = leaves.count();
+  }
+  for (size_t k = 0; k < leaves.count(); ++k) leaves.gather(k, out[k]);
+  return {out.get(), leaves.count()};
 }
 
 // The level-1 node at `origin`, or null.
@@ -249,10 +268,11 @@ Node make_block(const VdbGrid& g, const BlockSpec& s, Vec3 half, const Summary& 
     throw std::runtime_error(g.where() + ": no level-1 node at (" + std::to_string(s.origin[0]) +
                              ", " + std::to_string(s.origin[1]) + ", " +
                              std::to_string(s.origin[2]) + ")");
-  const LeafSamples& leaves = leaf_samples(g, *n1);
+  BlockLeaves leaves(g, *n1);
   if (s.kind != BlockSpec::Fog)
     return make_voxel_block(
-        s.origin, s.centre, half, summary, leaves.span(),
+        s.origin, s.centre, half, summary, leaves.count(),
+        [&](size_t k, VdbLeafSamples& out) { leaves.gather(k, out); },
         s.kind == BlockSpec::RefinedSurface ? VdbAccuracy::Refined : VdbAccuracy::Box, material);
   std::vector<VdbFogTile> tiles;
   for (uint32_t slot = 0; slot < kVdbSlotCount; ++slot)
@@ -261,7 +281,7 @@ Node make_block(const VdbGrid& g, const BlockSpec& s, Vec3 half, const Summary& 
                         s.origin[1] + static_cast<int>(slot >> 4 & 15) * 8,
                         s.origin[2] + static_cast<int>(slot & 15) * 8},
                        n1->values[slot]});
-  return make_fog_block(s.origin, s.centre, half, summary, tiles, leaves.span(), material);
+  return make_fog_block(s.origin, s.centre, half, summary, tiles, all_samples(leaves), material);
 }
 
 class VdbBlockExpander final : public Expander {
@@ -289,7 +309,12 @@ class Mirror {
     middle_ = lo.x <= hi.x ? (lo + hi) / 2 : Vec3{0, 0, 0};
   }
 
-  // The root's children, placed in the world by `place` (index space → world).
+  // The root's children as one group in index space, placed in the world by
+  // `place` (index space → world) as a whole: the map is then on the one edge
+  // above the grid (the scene's root edge when the grid is the scene), and
+  // every edge below is a translation, whose rays keep their direction and
+  // reciprocals (core/child_blocks.h) — rather than a linear map on each of
+  // the root's children, a division per lane per ray.
   std::optional<Part> root(const Affine& place) {
     std::vector<Placed> kids;
     for (const VdbTree::RootEntry& e : grid_.tree().root) {
@@ -301,10 +326,15 @@ class Mirror {
       if (!p) continue;
       // A top-level node is finished: a streaming build may write it out.
       builder_.checkpoint(*p);
-      kids.push_back({*p, place});
+      kids.push_back({*p, {}});
     }
     if (kids.empty()) return std::nullopt;
-    return builder_.group(kids);
+    std::optional<Affine> world_to_index = place.inverse();
+    if (!world_to_index || !world_to_index->is_finite())
+      throw std::invalid_argument(grid_.where() + ": its transform is singular");
+    Part top = builder_.group(kids);
+    top.def_to_node = compose(top.def_to_node, *world_to_index);
+    return top;
   }
 
  private:
