@@ -2,6 +2,7 @@
 // columns, and bad flags refused with one line.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cstdio>
@@ -33,7 +34,7 @@ int run_cli(const std::string& args, std::string* out) {
 }
 
 std::string temp_path(const std::string& name) {
-  return ::testing::TempDir() + "boxwood_bench_cli_" + name;
+  return ::testing::TempDir() + "boxwood_bench_cli_" + std::to_string(::getpid()) + "_" + name;
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <fstream>
@@ -370,7 +371,8 @@ TEST(ServeCli, RefusesBadFlagsWithOneLine) {
        {"--port 70000", "--max-renders 0", "--tile-spp 0", "--deadline -1",
         "--token-file /nonexistent/token", "builtin:nowhere", "/nonexistent/scene.json",
         "bad*name=builtin:city", "a=builtin:city a=builtin:city"}) {
-    std::string out = ::testing::TempDir() + "/serve_cli_err.txt";
+    std::string out =
+        ::testing::TempDir() + "/serve_cli_err_" + std::to_string(::getpid()) + ".txt";
     std::string cmd = std::string(BOXWOOD_BIN) + " serve --port 0 " + args + " >/dev/null 2>" + out;
     int status = std::system(cmd.c_str());
     EXPECT_NE(status, 0) << args;

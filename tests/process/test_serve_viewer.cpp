@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -202,7 +203,8 @@ TEST(ServeViewer, ZoomsInThroughTheTilePyramidInHeadlessChromium) {
                  60))
       << "tiles still loading after a minute";
   std::string png = base64_decode(b.session("GET", "/screenshot").get<std::string>());
-  std::string path = ::testing::TempDir() + "/boxwood_viewer_shot.png";
+  std::string path =
+      ::testing::TempDir() + "/boxwood_viewer_shot_" + std::to_string(::getpid()) + ".png";
   std::ofstream(path, std::ios::binary) << png;
   Image shot = read_image(path);
   ASSERT_GT(shot.width, 400);

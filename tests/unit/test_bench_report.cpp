@@ -1,6 +1,7 @@
 // The bench code (tables, plots, ladders, reports) on tiny inputs, so the
 // benchmarks in docs/BENCHMARKS.md cannot silently rot (the CLI: test_bench_cli).
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -66,7 +67,7 @@ std::string slurp(const std::string& path) {
 }
 
 std::string temp_path(const std::string& name) {
-  return ::testing::TempDir() + "boxwood_bench_" + name;
+  return ::testing::TempDir() + "boxwood_bench_" + std::to_string(::getpid()) + "_" + name;
 }
 
 }  // namespace
