@@ -15,10 +15,12 @@
 namespace boxwood {
 
 // A pierced child: the ray in its frame, where it enters, and which child.
+// `depth` is not set here: the tracer's stack keeps the child's depth in it.
 struct ChildHit {
   Ray ray;
   double t0;
   uint32_t edge;
+  uint32_t depth = 0;
 };
 
 // Appends to `out`, in child order, every child whose box the ray `r` (in the

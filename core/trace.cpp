@@ -52,6 +52,7 @@ struct Tracer::Frame {
   uint32_t lane;
   const Frame* parent;
   uint64_t path;
+  const Node* node;  // searched in this frame: the parent of its pushed children
 
   // Carries a normal from this frame to the world: n_w = L₁ᵀ…Lₙᵀ n.
   Vec3 normal_to_world(Vec3 n) const {
@@ -77,7 +78,7 @@ template <class Frame>
 Frame child_frame(const Node& node, uint32_t i, const Frame& parent) {
   const ChildBlock& b = node.children.block_at(i / kBlockLanes);
   const LinearBlock* l = b.linear == kNoLinear ? nullptr : &node.children.linear(b);
-  return {nullptr, l, i % kBlockLanes, &parent, extend_path(parent.path, i)};
+  return {nullptr, l, i % kBlockLanes, &parent, extend_path(parent.path, i), nullptr};
 }
 
 // The size of pierced child c along its ray (world units, the world ray's
@@ -88,6 +89,18 @@ double child_size(const Node& node, const ChildHit& c) {
 }
 
 }  // namespace
+
+Tracer::Tracer(const Scene& scene, TraceCounters& counters)
+    : scene_(scene),
+      counters_(counters),
+      resident_(scene.nodes->resident_graph()),
+      frames_(new Frame[kMaxDepth + 2]) {
+  // Depth first, the stack holds at most a node's children per level.
+  scratch_.reserve(256);
+  holds_.resize(kMaxDepth + 2);
+}
+
+Tracer::~Tracer() = default;
 
 // The nearest hit in [tmin, tmax]: tmax shrinks to the best hit so far, so
 // every box entered beyond it is pruned.
@@ -130,8 +143,10 @@ Hit Tracer::nearest(RayType type, const Ray& world, double tmin, double tmax, co
   Ray r;
   NodePtr hold;
   kept_.begin(*scene_.nodes);
-  if (const Node* root = enter_root(type, world, tmin, tmax, &r, &hold))
-    nearest_below(s, *root, r, root_frame(), 0);
+  if (const Node* root = enter_root(type, world, tmin, tmax, &r, &hold)) {
+    nearest_loop(s, *root, r);
+    release_holds();
+  }
   return s.best;
 }
 
@@ -141,16 +156,34 @@ double Tracer::transmittance(RayType type, const Ray& world, double tmin, double
   Ray r;
   NodePtr hold;
   kept_.begin(*scene_.nodes);
-  if (const Node* root = enter_root(type, world, tmin, tmax, &r, &hold))
-    any_below(s, *root, r, root_frame(), 0);
+  if (const Node* root = enter_root(type, world, tmin, tmax, &r, &hold)) {
+    any_loop(s, *root, r);
+    release_holds();
+  }
   return s.transmit;
 }
 
-Tracer::Frame Tracer::root_frame() const {
-  return {&scene_.root.to_child, nullptr, 0, nullptr, kRootPath};
+void Tracer::set_root_frame(const Node& root) {
+  frames_[0] = {&scene_.root.to_child, nullptr, 0, nullptr, kRootPath, &root};
 }
 
-void Tracer::count_visit(RayType type, int depth, const Node& node) {
+const Node& Tracer::enter(const ChildHit& c, Frame** cf) {
+  const Frame& parent = frames_[c.depth - 1];
+  Frame& f = frames_[c.depth];
+  f = child_frame(*parent.node, c.edge, parent);
+  *cf = &f;
+  deepest_ = std::max(deepest_, static_cast<int>(c.depth));
+  return *parent.node;
+}
+
+// A fetched node or an expansion stays pinned until the ray is done or its
+// next sibling is entered (which replaces its hold).
+void Tracer::release_holds() {
+  for (int d = 0; d <= deepest_; ++d) holds_[static_cast<size_t>(d)].reset();
+  deepest_ = 0;
+}
+
+Tracer::Frame& Tracer::visit(RayType type, int depth, const Node& node) {
   counters_.nodes_visited[static_cast<int>(type)]++;
   // Each face of a face array is a flat box tested.
   if (node.kind == NodeKind::Terminal && node.terminal == TerminalKind::FaceArray)
@@ -159,28 +192,41 @@ void Tracer::count_visit(RayType type, int depth, const Node& node) {
   if (depth > kMaxDepth)
     throw std::runtime_error("hierarchy deeper than " + std::to_string(kMaxDepth) +
                              " levels (a cycle?)");
+  Frame& f = frames_[depth];
+  f.node = &node;
+  return f;
 }
 
-size_t Tracer::gather(RayType type, const Node& node, const Ray& r, double tmin, double tmax,
-                      bool sorted) {
+void Tracer::gather(RayType type, const Node& node, const Ray& r, double tmin, double tmax,
+                    int depth, bool sorted) {
+  if (node.kind == NodeKind::Deferred)
+    throw std::runtime_error("a deferred node was reached without its expansion");
   assert(node.inline_children.empty() || node.inline_children.size() == node.children.size());
-  size_t begin = scratch_.size();
+  const size_t begin = scratch_.size();
   counters_.box_tests[static_cast<int>(type)] += node.children.size();
   gather_children(node.children, r, tmin, tmax, scratch_);
-  if (sorted) {
-    // By entry, ties by child index: a total order, so any sort gives this
-    // one. Insertion: a node's few pierced children come nearly in order.
-    for (size_t i = begin + 1; i < scratch_.size(); ++i) {
-      Candidate c = scratch_[i];
-      size_t j = i;
-      for (; j > begin && (c.t0 < scratch_[j - 1].t0 ||
-                           (c.t0 == scratch_[j - 1].t0 && c.edge < scratch_[j - 1].edge));
-           --j)
-        scratch_[j] = scratch_[j - 1];
-      scratch_[j] = c;
-    }
+  const size_t end = scratch_.size();
+  const uint32_t d = static_cast<uint32_t>(depth);
+  if (!sorted) {
+    // The first child on top: popped in child order.
+    std::reverse(scratch_.begin() + static_cast<std::ptrdiff_t>(begin), scratch_.end());
+    for (size_t i = begin; i < end; ++i) scratch_[i].depth = d;
+    return;
   }
-  return begin;
+  // The nearest on top: by entry, ties by child index, a total order, so any
+  // sort gives this one. Insertion: a node's few pierced children come
+  // nearly in order (reversed here).
+  scratch_[begin].depth = d;
+  for (size_t i = begin + 1; i < end; ++i) {
+    Candidate c = scratch_[i];
+    c.depth = d;
+    size_t j = i;
+    for (; j > begin && (c.t0 > scratch_[j - 1].t0 ||
+                         (c.t0 == scratch_[j - 1].t0 && c.edge > scratch_[j - 1].edge));
+         --j)
+      scratch_[j] = scratch_[j - 1];
+    scratch_[j] = c;
+  }
 }
 
 // The node behind pierced child c: fetched, inline, or a deferred node's
@@ -290,12 +336,51 @@ double Tracer::extinction(const Node& medium) const {
                                                    : 0.0;
 }
 
-// Front to back: children in order of entry (ties by edge index, so the order
-// is deterministic), each box pruned when it starts beyond the best hit, a
-// child under lod_px footprints shaded by its summary.
-void Tracer::nearest_below(NearestSearch& s, const Node& node, const Ray& r, const Frame& f,
-                           int depth) {
-  count_visit(s.type, depth, node);
+// Front to back: children popped in order of entry (ties by edge index, so
+// the order is deterministic), each box pruned when it starts beyond the best
+// hit, a child under lod_px footprints shaded by its summary. Depth first
+// with the nearest child on top, this visits what the recursive descent
+// did, in its order.
+void Tracer::nearest_loop(NearestSearch& s, const Node& root, const Ray& r) {
+  set_root_frame(root);
+  nearest_visit(s, root, r, 0);
+  while (!scratch_.empty()) {
+    Candidate c = scratch_.back();
+    scratch_.pop_back();
+    // Adjacent entries of one depth are siblings, pushed in order of entry.
+    assert(scratch_.empty() || scratch_.back().depth != c.depth || scratch_.back().t0 >= c.t0);
+    if (c.t0 > s.tmax) continue;  // its later siblings are farther still
+    const int depth = static_cast<int>(c.depth);
+    Frame* f;
+    const Node& node = enter(c, &f);
+    const Frame& cf = *f;
+    double footprint = s.fp.width0 + s.fp.spread * std::max(c.t0, 0.0);
+    if (s.fp.lod_px > 0 && c.t0 > 0) {
+      double size = child_size(node, c);
+      if (size < s.fp.lod_px * footprint) {
+        record_summary(s, std::max(c.t0, s.tmin), cf, depth, node.children.summary(c.edge), size);
+        continue;
+      }
+    }
+    const Node* child;
+    Reached how = reach_child(node, c, footprint, s.fp.tol_px, &holds_[c.depth], &child);
+    if (how == Reached::Patch) {
+      nearest_patch(s, *child, node.children.id(c.edge), c, cf, depth);
+      continue;
+    }
+    if (how == Reached::PointBox) {
+      if (cf.path != s.exclude && c.t0 > s.tmin) {
+        Vec3 n = child->summary.normal;
+        record_surface(s, c.t0, cf, depth, {n, n, child_size(node, c), cf.path, child->material});
+      }
+      continue;
+    }
+    nearest_visit(s, *child, c.ray, depth);
+  }
+}
+
+void Tracer::nearest_visit(NearestSearch& s, const Node& node, const Ray& r, int depth) {
+  const Frame& f = visit(s.type, depth, node);
   if (node.kind == NodeKind::Terminal) {
     if (node.terminal == TerminalKind::FogBrick) {
       // A medium is no surface: its steps in front of the best hit so far
@@ -314,49 +399,51 @@ void Tracer::nearest_below(NearestSearch& s, const Node& node, const Ray& r, con
       record_surface(s, h.t, f, depth, terminal_surface(node, r, h, f.path));
     return;
   }
-  if (node.kind == NodeKind::Deferred)
-    throw std::runtime_error("a deferred node was reached without its expansion");
-
-  size_t begin = gather(s.type, node, r, s.tmin, s.tmax, true);
-  for (size_t i = begin; i < scratch_.size(); ++i) {
-    Candidate c = scratch_[i];  // a copy: children push onto scratch_
-    assert(i == begin || scratch_[i - 1].t0 <= c.t0);
-    if (c.t0 > s.tmax) break;  // in order: the rest are farther still
-    Frame cf = child_frame(node, c.edge, f);
-    double footprint = s.fp.width0 + s.fp.spread * std::max(c.t0, 0.0);
-    if (s.fp.lod_px > 0 && c.t0 > 0) {
-      double size = child_size(node, c);
-      if (size < s.fp.lod_px * footprint) {
-        record_summary(s, std::max(c.t0, s.tmin), cf, depth + 1, node.children.summary(c.edge),
-                       size);
-        continue;
-      }
-    }
-    NodePtr hold;
-    const Node* child;
-    Reached how = reach_child(node, c, footprint, s.fp.tol_px, &hold, &child);
-    if (how == Reached::Patch) {
-      nearest_patch(s, *child, node.children.id(c.edge), c, cf, depth + 1);
-      continue;
-    }
-    if (how == Reached::PointBox) {
-      if (cf.path != s.exclude && c.t0 > s.tmin) {
-        Vec3 n = child->summary.normal;
-        record_surface(s, c.t0, cf, depth + 1,
-                       {n, n, child_size(node, c), cf.path, child->material});
-      }
-      continue;
-    }
-    nearest_below(s, *child, c.ray, cf, depth + 1);
-  }
-  scratch_.resize(begin);
+  gather(s.type, node, r, s.tmin, s.tmax, depth + 1, true);
 }
 
 // Any order: every child the ray pierces within [tmin, tmax] attenuates the
-// light, until it is all gone. No resolution clipping: shadows search to the
-// terminals.
-void Tracer::any_below(AnySearch& s, const Node& node, const Ray& r, const Frame& f, int depth) {
-  count_visit(s.type, depth, node);
+// light, until it is all gone; popped in child order, depth first, as the
+// recursive descent took them (the product of the attenuations is the same
+// bits). No resolution clipping: shadows search to the terminals.
+void Tracer::any_loop(AnySearch& s, const Node& root, const Ray& r) {
+  set_root_frame(root);
+  any_visit(s, root, r, 0);
+  while (!scratch_.empty() && !s.done()) {
+    Candidate c = scratch_.back();
+    scratch_.pop_back();
+    if (c.t0 > s.tmax) continue;
+    const int depth = static_cast<int>(c.depth);
+    Frame* f;
+    const Node& node = enter(c, &f);
+    const Frame& cf = *f;
+    double footprint = s.fp.width0 + s.fp.spread * std::max(c.t0, 0.0);
+    const Node* child;
+    Reached how = reach_child(node, c, footprint, s.fp.tol_px, &holds_[c.depth], &child);
+    if (how == Reached::Patch) {
+      // An opaque patch stops the light at its first piece; a transparent
+      // one attenuates it at every piece the ray meets.
+      PatchCounts pc;
+      bool opaque = child->material >= scene_.materials.size() ||
+                    scene_.materials[child->material].transmit == 0;
+      int n = patches_.crossings(*scene_.nodes, node.children.id(c.edge), *child,
+                                 patch_ray(c, s.tmin, s.tmax, s.fp, cf, s.exclude), opaque ? 1 : 64,
+                                 pc);
+      count_patch(s.type, depth, pc);
+      for (int k = 0; k < n && !s.done(); ++k) attenuate(s, *child);
+      continue;
+    }
+    if (how == Reached::PointBox) {
+      if (cf.path != s.exclude && c.t0 > s.tmin) attenuate(s, *child);
+      continue;
+    }
+    any_visit(s, *child, c.ray, depth);
+  }
+  scratch_.clear();
+}
+
+void Tracer::any_visit(AnySearch& s, const Node& node, const Ray& r, int depth) {
+  const Frame& f = visit(s.type, depth, node);
   if (node.kind == NodeKind::Terminal) {
     if (node.terminal == TerminalKind::FogBrick) {
       double ext = extinction(node);
@@ -370,38 +457,7 @@ void Tracer::any_below(AnySearch& s, const Node& node, const Ray& r, const Frame
     attenuate_through(node, r, s.tmin, s.tmax, f.path, s.exclude, scene_.materials, &s.transmit);
     return;
   }
-  if (node.kind == NodeKind::Deferred)
-    throw std::runtime_error("a deferred node was reached without its expansion");
-
-  size_t begin = gather(s.type, node, r, s.tmin, s.tmax, false);
-  for (size_t i = begin; i < scratch_.size() && !s.done(); ++i) {
-    Candidate c = scratch_[i];  // a copy: children push onto scratch_
-    if (c.t0 > s.tmax) continue;
-    Frame cf = child_frame(node, c.edge, f);
-    double footprint = s.fp.width0 + s.fp.spread * std::max(c.t0, 0.0);
-    NodePtr hold;
-    const Node* child;
-    Reached how = reach_child(node, c, footprint, s.fp.tol_px, &hold, &child);
-    if (how == Reached::Patch) {
-      // An opaque patch stops the light at its first piece; a transparent
-      // one attenuates it at every piece the ray meets.
-      PatchCounts pc;
-      bool opaque = child->material >= scene_.materials.size() ||
-                    scene_.materials[child->material].transmit == 0;
-      int n = patches_.crossings(*scene_.nodes, node.children.id(c.edge), *child,
-                                 patch_ray(c, s.tmin, s.tmax, s.fp, cf, s.exclude), opaque ? 1 : 64,
-                                 pc);
-      count_patch(s.type, depth + 1, pc);
-      for (int k = 0; k < n && !s.done(); ++k) attenuate(s, *child);
-      continue;
-    }
-    if (how == Reached::PointBox) {
-      if (cf.path != s.exclude && c.t0 > s.tmin) attenuate(s, *child);
-      continue;
-    }
-    any_below(s, *child, c.ray, cf, depth + 1);
-  }
-  scratch_.resize(begin);
+  gather(s.type, node, r, s.tmin, s.tmax, depth + 1, false);
 }
 
 }  // namespace boxwood

@@ -3,6 +3,7 @@
 #pragma once
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "core/gather.h"
@@ -75,8 +76,10 @@ constexpr int kMaxDepth = 1000;
 
 class Tracer {
  public:
-  Tracer(const Scene& scene, TraceCounters& counters)
-      : scene_(scene), counters_(counters), resident_(scene.nodes->resident_graph()) {}
+  Tracer(const Scene& scene, TraceCounters& counters);
+  ~Tracer();
+  Tracer(const Tracer&) = delete;
+  Tracer& operator=(const Tracer&) = delete;
 
   // Nearest hit in [tmin, tmax], ignoring surface `exclude` (0: none). With
   // `volume` (and volumes enabled), the steps through media in front of the
@@ -104,21 +107,30 @@ class Tracer {
   using Candidate = ChildHit;
   struct NearestSearch;
   struct AnySearch;
-  // The two searches, each its own descent: front to back for the nearest
-  // hit, in any order (stopping at the first opaque hit) for transmittance.
-  void nearest_below(NearestSearch& s, const Node& node, const Ray& r, const Frame& f, int depth);
-  void any_below(AnySearch& s, const Node& node, const Ray& r, const Frame& f, int depth);
+  // The two searches, each its own loop over one stack of pierced children
+  // (scratch_, depth first): front to back for the nearest hit, in child
+  // order (stopping at the first opaque hit) for transmittance. A visit
+  // meets a terminal or pushes a node's pierced children.
+  void nearest_loop(NearestSearch& s, const Node& root, const Ray& r);
+  void nearest_visit(NearestSearch& s, const Node& node, const Ray& r, int depth);
+  void any_loop(AnySearch& s, const Node& root, const Ray& r);
+  void any_visit(AnySearch& s, const Node& node, const Ray& r, int depth);
 
-  // What both share: entering the root, counting a visit (and a face array's
-  // faces as box tests), the children a ray
-  // pierces (appended to scratch_ from the returned index) and the node behind
-  // a pierced child.
+  // What both share: entering the root, a visit (counted, a face array's
+  // faces as box tests), the children a ray pierces (pushed onto scratch_,
+  // the nearest on top or the first child on top), entering a popped child
+  // and the node behind it.
   const Node* enter_root(RayType type, const Ray& world, double tmin, double tmax, Ray* local,
                          NodePtr* hold);
-  Frame root_frame() const;
-  void count_visit(RayType type, int depth, const Node& node);
-  size_t gather(RayType type, const Node& node, const Ray& r, double tmin, double tmax,
-                bool sorted);
+  void set_root_frame(const Node& root);
+  // Counts a visit of `node` at `depth` and returns its frame (frames_[depth]).
+  Frame& visit(RayType type, int depth, const Node& node);
+  void gather(RayType type, const Node& node, const Ray& r, double tmin, double tmax, int depth,
+              bool sorted);
+  // Enters popped child c: sets its frame (*cf, frames_[c.depth]) and returns
+  // the node whose child it is (frames_[c.depth - 1]'s).
+  const Node& enter(const ChildHit& c, Frame** cf);
+  void release_holds();
   // A patch is searched by its own code (core/patch_search.h).
   enum class Reached { Node, PointBox, Patch };
   // Node `id`, read in place from a resident graph or else fetched (and
@@ -150,7 +162,12 @@ class Tracer {
   const MemoryGraph* resident_;  // null: nodes come through scene_.nodes->get
   bool volumes_ = false;
   double volume_step_ = 1, volume_cutoff_ = 0;
-  std::vector<Candidate> scratch_;
+  std::vector<Candidate> scratch_;  // the search stack
+  // The frames of the path being searched, by depth (frames_[0] the root's),
+  // and what pins each one's node when it was fetched or expanded.
+  std::unique_ptr<Frame[]> frames_;
+  std::vector<NodePtr> holds_;
+  int deepest_ = 0;  // deepest hold set since the last release
   PatchSearch patches_;
   KeptExpansions kept_{16};  // deferred nodes' expansions, across rays
 };
