@@ -63,14 +63,21 @@ __attribute__((target("avx2"))) void gather_children_avx2(const ChildBlocks& c, 
   const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0), two = _mm256_set1_pd(2.0);
   const __m256d g3 = _mm256_set1_pd(gamma(3)), inf = _mm256_set1_pd(kInfinity);
   const __m256d sign = _mm256_set1_pd(-0.0);
-  const __m256d d_inv[3] = {_mm256_div_pd(one, d[0]), _mm256_div_pd(one, d[1]),
-                            _mm256_div_pd(one, d[2])};
+  // The parent direction's reciprocals, at the first block of translations
+  // (a node of rotated children needs none).
+  __m256d d_inv[3] = {zero, zero, zero};
+  bool have_inv = false;
+  out.reserve(out.size() + c.size());
   for (size_t bi = 0; bi < c.block_count(); ++bi) {
     const ChildBlock& b = c.block_at(bi);
     // Spare lanes repeat the last child; their results are dropped.
     const int spare = (0xF << b.lanes) & 0xF;
     __m256d co[3], cd[3], inv[3];
     if (b.linear == kNoLinear) {
+      if (!have_inv) {
+        for (int a = 0; a < 3; ++a) d_inv[a] = _mm256_div_pd(one, d[a]);
+        have_inv = true;
+      }
       for (int a = 0; a < 3; ++a) {
         co[a] = _mm256_add_pd(o[a], _mm256_load_pd(b.shift[a]));
         cd[a] = d[a];
@@ -90,26 +97,38 @@ __attribute__((target("avx2"))) void gather_children_avx2(const ChildBlocks& c, 
         inv[a] = _mm256_div_pd(one, cd[a]);
       }
     }
+    // A lane parallel to a slab (a zero component of its direction) is rare:
+    // only then are the parallel lanes' intervals fixed up.
+    __m256d parallel[3];
+    int any_parallel = 0;
+    for (int a = 0; a < 3; ++a) {
+      parallel[a] = _mm256_cmp_pd(cd[a], zero, _CMP_EQ_OQ);
+      any_parallel |= _mm256_movemask_pd(parallel[a]);
+    }
     __m256d t0 = _mm256_set1_pd(tmin), t1 = _mm256_set1_pd(tmax);
     __m256d reject = zero;
     for (int a = 0; a < 3; ++a) {
       __m256d h = _mm256_load_pd(b.half[a]);
       __m256d neg_h = _mm256_xor_pd(h, sign);
-      __m256d parallel = _mm256_cmp_pd(cd[a], zero, _CMP_EQ_OQ);
-      __m256d outside = _mm256_or_pd(_mm256_cmp_pd(co[a], neg_h, _CMP_LT_OQ),
-                                     _mm256_cmp_pd(co[a], h, _CMP_GT_OQ));
-      reject = _mm256_or_pd(reject, _mm256_and_pd(parallel, outside));
       __m256d tn = _mm256_mul_pd(_mm256_sub_pd(neg_h, co[a]), inv[a]);
       __m256d tf = _mm256_mul_pd(_mm256_sub_pd(h, co[a]), inv[a]);
-      __m256d swap = _mm256_cmp_pd(tn, tf, _CMP_GT_OQ);
-      __m256d lo = _mm256_blendv_pd(tn, tf, swap), hi = _mm256_blendv_pd(tf, tn, swap);
+      // min(x, y) is x < y ? x : y and max(x, y) is x > y ? x : y, NaN and
+      // signed zeros included: the scalar swap's `tn > tf ? tf : tn`, and its
+      // `if (tn > t0) t0 = tn` and `if (tf < t1) t1 = tf` below, bit for bit.
+      __m256d lo = _mm256_min_pd(tf, tn), hi = _mm256_max_pd(tn, tf);
       lo = _mm256_sub_pd(lo, _mm256_mul_pd(_mm256_mul_pd(abs4(lo), two), g3));
       hi = _mm256_add_pd(hi, _mm256_mul_pd(_mm256_mul_pd(abs4(hi), two), g3));
-      // A parallel axis leaves the interval as it is.
-      lo = _mm256_blendv_pd(lo, _mm256_xor_pd(inf, sign), parallel);
-      hi = _mm256_blendv_pd(hi, inf, parallel);
-      t0 = _mm256_blendv_pd(t0, lo, _mm256_cmp_pd(lo, t0, _CMP_GT_OQ));
-      t1 = _mm256_blendv_pd(t1, hi, _mm256_cmp_pd(hi, t1, _CMP_LT_OQ));
+      if (any_parallel) {
+        // A parallel lane is rejected outside the slab and otherwise keeps
+        // its interval as it is.
+        __m256d outside = _mm256_or_pd(_mm256_cmp_pd(co[a], neg_h, _CMP_LT_OQ),
+                                       _mm256_cmp_pd(co[a], h, _CMP_GT_OQ));
+        reject = _mm256_or_pd(reject, _mm256_and_pd(parallel[a], outside));
+        lo = _mm256_blendv_pd(lo, _mm256_xor_pd(inf, sign), parallel[a]);
+        hi = _mm256_blendv_pd(hi, inf, parallel[a]);
+      }
+      t0 = _mm256_max_pd(lo, t0);
+      t1 = _mm256_min_pd(hi, t1);
     }
     // t0 only grows and t1 only shrinks, so testing once at the end rejects
     // exactly what the scalar test's early exits reject.
