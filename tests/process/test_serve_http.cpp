@@ -45,7 +45,8 @@ class ServeHttp : public ::testing::Test {
 ServeProcess* ServeHttp::server_ = nullptr;
 
 // Raw bytes to the server, for requests httplib::Client will not make; the
-// answer up to the connection's close (or 3 s).
+// answer up to the connection's close (or 15 s: a TSan build on a loaded
+// machine once took more than 3 s to answer the first).
 std::string raw_exchange(int port, const std::string& request) {
   int fd = ::socket(AF_INET, SOCK_STREAM, 0);
   sockaddr_in a{};
@@ -53,7 +54,7 @@ std::string raw_exchange(int port, const std::string& request) {
   a.sin_port = htons(static_cast<uint16_t>(port));
   a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
   if (::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) return "<no connection>";
-  timeval tv{3, 0};
+  timeval tv{15, 0};
   ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
   ::send(fd, request.data(), request.size(), MSG_NOSIGNAL);
   std::string out;

@@ -200,8 +200,8 @@ TEST(ServeViewer, ZoomsInThroughTheTilePyramidInHeadlessChromium) {
       b.wait_for("const t = [...document.querySelectorAll('.leaflet-tile')]; return "
                  "t.length > 0 && t.every(e => e.classList.contains('leaflet-tile-loaded') "
                  "&& getComputedStyle(e).opacity === '1');",
-                 60))
-      << "tiles still loading after a minute";
+                 180))
+      << "tiles still loading after three minutes (a sanitizer build renders them ~10x slower)";
   std::string png = base64_decode(b.session("GET", "/screenshot").get<std::string>());
   std::string path =
       ::testing::TempDir() + "/boxwood_viewer_shot_" + std::to_string(::getpid()) + ".png";
