@@ -30,6 +30,27 @@ Vec3 combine(const BezierPatch& b, const double wu[4], const double wv[4]) {
   return s;
 }
 
+// combine() of each pair of weights (u weights, v weights) in one pass over
+// the net: each sum adds the same products in the same order, so the same
+// bits as a combine() each, with one load of every point.
+template <size_t N>
+std::array<Vec3, N> combine_all(const BezierPatch& b, const std::array<const double*, N>& wu,
+                                const std::array<const double*, N>& wv) {
+  std::array<Vec3, N> s{};
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) {
+      Vec3 p = b.at(i, j);
+      for (size_t k = 0; k < N; ++k) s[k] += p * (wu[k][i] * wv[k][j]);
+    }
+  return s;
+}
+
+// An upper bound of length(a), and one of its rounding: |x| + |y| + |z|
+// is at least the length, and the factor covers the rounding of both.
+double length_bound(Vec3 a) {
+  return (std::fabs(a.x) + std::fabs(a.y) + std::fabs(a.z)) * (1 + 1e-9);
+}
+
 // One de Casteljau step at ½ on four points: the left and right halves.
 void halve(const Vec3 c[4], Vec3 left[4], Vec3 right[4]) {
   Vec3 ab = (c[0] + c[1]) * 0.5, bc = (c[1] + c[2]) * 0.5, cd = (c[2] + c[3]) * 0.5;
@@ -69,7 +90,8 @@ SurfacePoint evaluate_derivatives(const BezierPatch& b, double u, double v) {
   bernstein(v, wv);
   bernstein_derivative(u, du);
   bernstein_derivative(v, dv);
-  return {combine(b, wu, wv), combine(b, du, wv), combine(b, wu, dv)};
+  std::array<Vec3, 3> s = combine_all<3>(b, {wu, du, wu}, {wv, wv, dv});
+  return {s[0], s[1], s[2]};
 }
 
 Vec3 patch_normal(const BezierPatch& b, double u, double v) {
@@ -81,9 +103,16 @@ Vec3 patch_normal(const BezierPatch& b, double u, double v) {
     bernstein(vv, wv);
     bernstein_derivative(uu, du);
     bernstein_derivative(vv, dv);
-    Vec3 n = cross(combine(b, du, wv), combine(b, wu, dv));
-    double scale = length(b.at(3, 3) - b.at(0, 0)) + length(b.at(3, 0) - b.at(0, 3));
-    if (length(n) > 1e-12 * scale * scale) return normalize(n);
+    std::array<Vec3, 2> t = combine_all<2>(b, {du, wu}, {wv, dv});
+    Vec3 n = cross(t[0], t[1]);
+    Vec3 d0 = b.at(3, 3) - b.at(0, 0), d1 = b.at(3, 0) - b.at(0, 3);
+    double len = length(n);
+    // Most normals are far from the threshold: decided by a bound of the
+    // scale, without its two square roots, the same way as by the scale.
+    double bound = length_bound(d0) + length_bound(d1);
+    if (len > 1e-12 * bound * bound) return normalize(n);
+    double scale = length(d0) + length(d1);
+    if (len > 1e-12 * scale * scale) return normalize(n);
   }
   return {0, 0, 1};
 }

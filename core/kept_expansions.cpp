@@ -2,8 +2,6 @@
 
 #include <cassert>
 
-#include "base/hash.h"
-
 namespace boxwood {
 
 KeptExpansions::KeptExpansions(size_t slots) : slots_(slots) {
@@ -24,18 +22,6 @@ void KeptExpansions::begin(NodeSource& nodes) {
   } else if (!nodes.keeps_expansions()) {
     for (Slot& s : slots_) s.node.reset();
   }
-}
-
-KeptExpansions::Slot& KeptExpansions::slot(uint64_t key) {
-  return slots_[mix64(key) & (slots_.size() - 1)];
-}
-
-const Node* KeptExpansions::find(uint64_t key) {
-  Slot& s = slot(key);
-  if (!s.node || s.key != key) return nullptr;
-  source_->note_reuse(key, *s.node);
-  reuses_++;
-  return s.node.get();
 }
 
 const Node& KeptExpansions::keep(uint64_t key, const Node& deferred) {

@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "base/hash.h"
 #include "core/node.h"
 
 namespace boxwood {
@@ -30,7 +31,13 @@ class KeptExpansions {
   void begin(NodeSource& nodes);
   // The expansion kept under `key` (its reuse reported), or null. What this
   // and keep() return stays valid until the next begin().
-  const Node* find(uint64_t key);
+  const Node* find(uint64_t key) {  // inline: a patch search asks at every step down
+    Slot& s = slot(key);
+    if (!s.node || s.key != key) return nullptr;
+    source_->note_reuse(key, *s.node);
+    reuses_++;
+    return s.node.get();
+  }
   // Expands `deferred` (cached under `key` by the source) and keeps it.
   const Node& keep(uint64_t key, const Node& deferred);
   // find(key), or else keep(key, deferred).
@@ -44,7 +51,7 @@ class KeptExpansions {
     uint64_t key = 0;
     NodePtr node;
   };
-  Slot& slot(uint64_t key);
+  Slot& slot(uint64_t key) { return slots_[mix64(key) & (slots_.size() - 1)]; }
   void flush();
 
   std::vector<Slot> slots_;

@@ -70,9 +70,13 @@ int pierce_children(const float* boxes, const Ray& r, double tmin, double tmax, 
 }  // namespace
 
 struct PatchSearch::Query {
+  // The chains are left uninitialised (written before they are read): zeroing
+  // their 400 bytes was a measurable part of a search that meets one piece.
+  Query(const PatchRay& ray, PatchCounts& c, bool any_order, int max_found)
+      : r(ray), counts(c), any(any_order), limit(max_found), tmax(ray.tmax) {}
+
   const PatchRay& r;
   PatchCounts& counts;
-  uint32_t material;
   bool any;  // crossings(): any order, count hits up to `limit`
   int limit = 1, found = 0;
   double tmax;  // shrinks to the best hit (nearest)
@@ -114,7 +118,7 @@ Vec3 PatchSearch::shading_normal(const Query& q) const {
 bool PatchSearch::nearest(NodeSource& nodes, NodeId id, const Node& patch, const PatchRay& r,
                           PatchHit* hit, PatchCounts& counts) {
   kept_.begin(nodes);
-  Query q{r, counts, patch.material, false, 1, 0, r.tmax, {}, {}};
+  Query q(r, counts, false, 1);
   const Node& rec = kept_.get(id, patch);
   q.chain[0] = &rec;
   search(q, rec, id);
@@ -127,7 +131,7 @@ bool PatchSearch::nearest(NodeSource& nodes, NodeId id, const Node& patch, const
 int PatchSearch::crossings(NodeSource& nodes, NodeId id, const Node& patch, const PatchRay& r,
                            int limit, PatchCounts& counts) {
   kept_.begin(nodes);
-  Query q{r, counts, patch.material, true, limit, 0, r.tmax, {}, {}};
+  Query q(r, counts, true, limit);
   const Node& rec = kept_.get(id, patch);
   q.chain[0] = &rec;
   search(q, rec, id);

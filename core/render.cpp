@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <exception>
+#include <memory>
 #include <mutex>
 #include <numeric>
 #include <stdexcept>
@@ -72,7 +73,8 @@ void check(const RenderSettings& s) {
 
 namespace {
 
-// Runs tile(0) .. tile(count - 1) on `threads` threads. oneTBB schedules them;
+// Runs tile(0, w) .. tile(count - 1, w) on `threads` threads, w (< threads)
+// naming the worker thread that runs it, no two at once. oneTBB schedules them;
 // under ThreadSanitizer plain threads take tiles from a counter instead,
 // because Debian's libtbb is not instrumented and the checker, blind to the
 // hand-offs inside it, would report every task's reads as races. Each tile
@@ -88,7 +90,7 @@ void for_each_tile(int count, int threads, const Tile& tile) {
   for (int t = 0; t < threads; ++t)
     pool.emplace_back([&] {
       try {
-        for (int i = next++; i < count; i = next++) tile(i);
+        for (int i = next++; i < count; i = next++) tile(i, t);
       } catch (...) {
         std::lock_guard lock(failed_mutex);
         if (!failed) failed = std::current_exception();
@@ -101,7 +103,8 @@ void for_each_tile(int count, int threads, const Tile& tile) {
   tbb::task_arena arena(threads);
   arena.execute([&] {
     tbb::parallel_for(tbb::blocked_range<int>(0, count, 1), [&](const tbb::blocked_range<int>& r) {
-      for (int t = r.begin(); t != r.end(); ++t) tile(t);
+      int worker = tbb::this_task_arena::current_thread_index();
+      for (int t = r.begin(); t != r.end(); ++t) tile(t, worker);
     });
   });
 #endif
@@ -123,7 +126,6 @@ RenderResult render(const Scene& scene, const View& view, const RenderSettings& 
   const int64_t step = scatter_step(pixels);
   int tiles =
       s.scattered ? static_cast<int>((pixels + per_unit - 1) / per_unit) : tiles_x * tiles_y;
-  std::vector<TraceCounters> per_tile(static_cast<size_t>(tiles));
   if (s.trace) {
     // Each unit's first pixel, counted in render order.
     std::vector<uint64_t> first(static_cast<size_t>(tiles));
@@ -151,14 +153,28 @@ RenderResult render(const Scene& scene, const View& view, const RenderSettings& 
   std::atomic<bool> stop{false};
   std::mutex progress_mutex;
 
-  auto render_tile = [&](int tile) {
+  // One shader per worker thread, kept from tile to tile: what its searches
+  // hold (the patch records and expansions they fetched, core/patch_search.h)
+  // serves the next tile too, instead of being fetched again through the
+  // working set at every tile. What they hold is a function of the scene
+  // alone, so the image does not depend on which worker renders a tile.
+  struct Worker {
+    TraceCounters counters;
+    Shader shader;
+    Worker(const Scene& sc, const EffectPlan& p) : shader(sc, p, counters) {}
+  };
+  int threads = s.threads > 0 ? s.threads : tbb::this_task_arena::max_concurrency();
+  std::vector<std::unique_ptr<Worker>> workers(static_cast<size_t>(threads));
+
+  auto render_tile = [&](int tile, int worker) {
     if (tile % s.tiles.count != s.tiles.index || stop.load()) return;
     if (s.cancelled && s.cancelled()) {
       stop = true;
       return;
     }
-    TraceCounters& counters = per_tile[static_cast<size_t>(tile)];
-    Shader shader(scene, plan, counters);
+    std::unique_ptr<Worker>& w = workers.at(static_cast<size_t>(worker));
+    if (!w) w = std::make_unique<Worker>(scene, plan);
+    Shader& shader = w->shader;
     std::vector<double> xy(static_cast<size_t>(s.spp) * 2);
     struct Tracing {  // the unit's accesses, until it is done or throws
       explicit Tracing(AccessTrace* t, int unit) : on(t) {
@@ -204,10 +220,11 @@ RenderResult render(const Scene& scene, const View& view, const RenderSettings& 
     }
   };
 
-  int threads = s.threads > 0 ? s.threads : tbb::this_task_arena::max_concurrency();
   for_each_tile(tiles, threads, render_tile);
   if (stop) throw std::runtime_error("render cancelled");
-  for (const TraceCounters& c : per_tile) result.counters.add(c);
+  for (const std::unique_ptr<Worker>& w : workers)
+    if (w) result.counters.add(w->counters);
+  workers.clear();  // what their searches held is let go (and their reuses counted) now
   result.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
 }
