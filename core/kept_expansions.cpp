@@ -4,8 +4,8 @@
 
 namespace boxwood {
 
-KeptExpansions::KeptExpansions(size_t slots) : slots_(slots) {
-  assert(slots > 0 && (slots & (slots - 1)) == 0);
+KeptExpansions::KeptExpansions(size_t slots) : slots_(slots), next_(slots / 2) {
+  assert(slots >= 2 && (slots & (slots - 1)) == 0);
 }
 
 void KeptExpansions::flush() {
@@ -24,8 +24,17 @@ void KeptExpansions::begin(NodeSource& nodes) {
   }
 }
 
+void KeptExpansions::release() {
+  flush();
+  released_.clear();
+  for (Slot& s : slots_) s.node.reset();
+}
+
 const Node& KeptExpansions::keep(uint64_t key, const Node& deferred) {
-  Slot& s = slot(key);
+  size_t set = set_of(key);
+  size_t way = !slots_[2 * set].node ? 0 : !slots_[2 * set + 1].node ? 1 : next_[set];
+  next_[set] = static_cast<uint8_t>(1 - way);
+  Slot& s = slots_[2 * set + way];
   if (s.node) released_.push_back(std::move(s.node));
   s.node = source_->expand(key, deferred);
   s.key = key;

@@ -19,7 +19,7 @@ namespace boxwood {
 
 class KeptExpansions {
  public:
-  // `slots` a power of two.
+  // `slots` a power of two, at least 2.
   explicit KeptExpansions(size_t slots);
   KeptExpansions(const KeptExpansions&) = delete;
   KeptExpansions& operator=(const KeptExpansions&) = delete;
@@ -32,12 +32,20 @@ class KeptExpansions {
   // The expansion kept under `key` (its reuse reported), or null. What this
   // and keep() return stays valid until the next begin().
   const Node* find(uint64_t key) {  // inline: a patch search asks at every step down
-    Slot& s = slot(key);
-    if (!s.node || s.key != key) return nullptr;
-    source_->note_reuse(key, *s.node);
-    reuses_++;
-    return s.node.get();
+    size_t set = set_of(key);
+    for (size_t way = 0; way < 2; ++way) {
+      Slot& s = slots_[2 * set + way];
+      if (s.node && s.key == key) {
+        source_->note_reuse(key, *s.node);
+        reuses_++;
+        next_[set] = static_cast<uint8_t>(1 - way);  // the other is the older
+        return s.node.get();
+      }
+    }
+    return nullptr;
   }
+  // Lets go of everything held (until the next begin() holds more).
+  void release();
   // Expands `deferred` (cached under `key` by the source) and keeps it.
   const Node& keep(uint64_t key, const Node& deferred);
   // find(key), or else keep(key, deferred).
@@ -51,10 +59,13 @@ class KeptExpansions {
     uint64_t key = 0;
     NodePtr node;
   };
-  Slot& slot(uint64_t key) { return slots_[mix64(key) & (slots_.size() - 1)]; }
+  // Two ways per set: a tile's records, direct-mapped, displaced one another
+  // often enough that fetching them again showed in the patch search's profile.
+  size_t set_of(uint64_t key) const { return mix64(key) & (next_.size() - 1); }
   void flush();
 
   std::vector<Slot> slots_;
+  std::vector<uint8_t> next_;      // per set, the way keep() fills next (the older one)
   std::vector<NodePtr> released_;  // displaced since begin(): freed at the next
   NodeSource* source_ = nullptr;   // whose expansions the slots hold
   uint64_t reuses_ = 0;            // accesses served here, not yet added to source_'s hits

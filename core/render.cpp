@@ -153,11 +153,11 @@ RenderResult render(const Scene& scene, const View& view, const RenderSettings& 
   std::atomic<bool> stop{false};
   std::mutex progress_mutex;
 
-  // One shader per worker thread, kept from tile to tile: what its searches
-  // hold (the patch records and expansions they fetched, core/patch_search.h)
-  // serves the next tile too, instead of being fetched again through the
-  // working set at every tile. What they hold is a function of the scene
-  // alone, so the image does not depend on which worker renders a tile.
+  // One shader per worker thread, kept from tile to tile: the patch records
+  // its searches hold (core/patch_search.h) serve the next tile too, instead
+  // of being fetched again through the working set at every tile. What they
+  // hold is a function of the scene alone, so the image does not depend on
+  // which worker renders a tile.
   struct Worker {
     TraceCounters counters;
     Shader shader;
@@ -213,6 +213,7 @@ RenderResult render(const Scene& scene, const View& view, const RenderSettings& 
       for (int y = y0; y < y1; ++y)
         for (int x = x0; x < x1; ++x) shade_pixel(x, y);
     }
+    shader.end_tile();
     int n = ++done;
     if (s.progress) {
       std::lock_guard lock(progress_mutex);

@@ -20,6 +20,8 @@ class Shader {
   // How much of the last radiance() ray met a surface: 0 or 1, or a clipped
   // node's coverage. Silhouettes are compared by it.
   double last_coverage() const { return coverage_; }
+  // After each tile (core/trace.h).
+  void end_tile() { tracer_.end_tile(); }
 
  private:
   Color trace(RayType type, const Ray& ray, const Footprint& fp, int depth, uint64_t exclude);

@@ -94,6 +94,12 @@ class Tracer {
     volume_cutoff_ = on ? cutoff : 0;
   }
 
+  // A tile is done: the deferred nodes' expansions held across its rays (VDB
+  // blocks, some hundreds of kilobytes each) are let go, so that a tracer
+  // kept for the next tile does not hold them pinned beyond the budget. The
+  // patch records (about a kilobyte each) stay held.
+  void end_tile() { kept_.release(); }
+
   // Fraction of light passing along the ray in [tmin, tmax]: 0 when an opaque
   // surface is in the way, the product of k_t of transparent ones otherwise.
   double transmittance(RayType type, const Ray& world, double tmin, double tmax,
