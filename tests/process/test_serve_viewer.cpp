@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -199,10 +200,11 @@ TEST(ServeViewer, ZoomsInThroughTheTilePyramidInHeadlessChromium) {
       b.wait_for("const t = [...document.querySelectorAll('.leaflet-tile')]; return "
                  "t.length > 0 && t.every(e => e.classList.contains('leaflet-tile-loaded') "
                  "&& getComputedStyle(e).opacity === '1');",
-                 60))
-      << "tiles still loading after a minute";
+                 180))
+      << "tiles still loading after three minutes (a sanitizer build renders them ~10x slower)";
   std::string png = base64_decode(b.session("GET", "/screenshot").get<std::string>());
-  std::string path = ::testing::TempDir() + "/boxwood_viewer_shot.png";
+  std::string path =
+      ::testing::TempDir() + "/boxwood_viewer_shot_" + std::to_string(::getpid()) + ".png";
   std::ofstream(path, std::ios::binary) << png;
   Image shot = read_image(path);
   ASSERT_GT(shot.width, 400);
