@@ -88,7 +88,7 @@ void for_each_tile(int count, int threads, const Tile& tile) {
   std::exception_ptr failed;
   std::vector<std::thread> pool;
   for (int t = 0; t < threads; ++t)
-    pool.emplace_back([&] {
+    pool.emplace_back([&, t] {  // t by value: it names this worker
       try {
         for (int i = next++; i < count; i = next++) tile(i, t);
       } catch (...) {
