@@ -206,20 +206,17 @@ void Tracer::gather(RayType type, const Node& node, const Ray& r, double tmin, d
   counters_.box_tests[static_cast<int>(type)] += node.children.size();
   gather_children(node.children, r, tmin, tmax, scratch_);
   const size_t end = scratch_.size();
-  const uint32_t d = static_cast<uint32_t>(depth);
+  for (size_t i = begin; i < end; ++i) scratch_[i].depth = static_cast<uint32_t>(depth);
   if (!sorted) {
     // The first child on top: popped in child order.
     std::reverse(scratch_.begin() + static_cast<std::ptrdiff_t>(begin), scratch_.end());
-    for (size_t i = begin; i < end; ++i) scratch_[i].depth = d;
     return;
   }
   // The nearest on top: by entry, ties by child index, a total order, so any
   // sort gives this one. Insertion: a node's few pierced children come
   // nearly in order (reversed here).
-  scratch_[begin].depth = d;
   for (size_t i = begin + 1; i < end; ++i) {
     Candidate c = scratch_[i];
-    c.depth = d;
     size_t j = i;
     for (; j > begin && (c.t0 > scratch_[j - 1].t0 ||
                          (c.t0 == scratch_[j - 1].t0 && c.edge > scratch_[j - 1].edge));
