@@ -3,6 +3,7 @@
 // A large single mesh (a generated asteroid), and an instanced scene (the
 // city): Boxwood's own graph of it, Boxwood's import of its unfolded
 // triangles, and Embree's flat and two-level instanced versions of them.
+#include <malloc.h>
 #include <sys/resource.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
@@ -282,6 +283,70 @@ void race_obj(const std::string& path, const View& view, int w, int h,
       static_cast<double>(bw.counts.bytes) / static_cast<double>(n));
 }
 
+// Where an imported mesh's bytes go (NodeCounts::bytes split by part), and
+// the heap the graph really holds (malloc's bytes in use with the graph alive,
+// less those before the import): the difference is the allocator's headers and
+// the node vector's spare capacity, which NodeCounts does not count.
+void memory_breakdown(const MemoryGraph& g, uint64_t n, double heap) {
+  double node = 0, blocks = 0, faces = 0, face_spare = 0, face_rest = 0, other = 0;
+  uint64_t arrays = 0, interior = 0;
+  for (NodeId id = g.first_id(); id < g.end_id(); ++id) {
+    const Node& x = g.node(id);
+    node += sizeof(Node);
+    arrays += x.faces.empty() ? 0 : 1;
+    interior += x.kind == NodeKind::Interior ? 1 : 0;
+    blocks += static_cast<double>(x.children.bytes());
+    double fb = static_cast<double>(x.faces.block_count() * sizeof(FaceBlock));
+    double per = static_cast<double>(sizeof(FaceBlock)) / kFaceLanes;
+    faces += per * static_cast<double>(x.faces.size());
+    face_spare += fb - per * static_cast<double>(x.faces.size());
+    face_rest += static_cast<double>(x.faces.bytes()) - fb;
+    other +=
+        static_cast<double>(node_bytes(x) - sizeof(Node) - x.children.bytes() - x.faces.bytes());
+  }
+  double total = node + blocks + faces + face_spare + face_rest + other;
+  auto per_tri = [&](double b) { return b / static_cast<double>(n); };
+  std::printf(
+      "- bytes per triangle: %.1f counted (faces %.1f, spare face lanes %.1f, face arrays' "
+      "headers and side lists %.1f, Node records %.1f, child blocks %.1f, other %.1f); heap in "
+      "use %.1f (allocator and node-vector slack %.1f); %llu nodes: %llu interior, %llu face "
+      "arrays "
+      "of %.1f faces on average\n",
+      per_tri(total), per_tri(faces), per_tri(face_spare), per_tri(face_rest), per_tri(node),
+      per_tri(blocks), per_tri(other), per_tri(heap), per_tri(heap - total),
+      static_cast<unsigned long long>(g.size()), static_cast<unsigned long long>(interior),
+      static_cast<unsigned long long>(arrays),
+      static_cast<double>(n) / static_cast<double>(std::max<uint64_t>(arrays, 1)));
+}
+
+// Import time and memory only: each engine builds `repeats` times,
+// alternating; the best build of each, and the breakdown of Boxwood's bytes.
+void build_race(const std::string& name, const Triangles& tri, const HierarchyOptions& ho,
+                int repeats) {
+  double best_bw = kInfinity, best_em = kInfinity, em_bytes = 0;
+  uint64_t n = tri.f.size();
+  for (int r = 0; r < repeats; ++r) {
+    auto in_use = [] { return static_cast<double>(mallinfo2().uordblks + mallinfo2().hblkhd); };
+    double before = in_use(), s = 0;
+    MeshStats st;
+    Scene bw = import(tri, ho, &s, &st);
+    double heap = in_use() - before;
+    best_bw = std::min(best_bw, s);
+    if (r == 0) {
+      std::printf("\n### %s, %llu triangles\n\n", name.c_str(), static_cast<unsigned long long>(n));
+      memory_breakdown(*std::static_pointer_cast<MemoryGraph>(bw.nodes), n, heap);
+    }
+    bw = Scene{};
+    auto em = EmbreeScene::flat(tri);
+    best_em = std::min(best_em, em->build_s());
+    em_bytes = static_cast<double>(em->bytes());
+  }
+  std::printf(
+      "- build, best of %d alternating (wall s): Embree %.3f, Boxwood %.3f (%.2fx); bytes per "
+      "triangle Embree %.1f\n",
+      repeats, best_em, best_bw, best_bw / best_em, em_bytes / static_cast<double>(n));
+}
+
 int run(int argc, char** argv) {
   CLI::App app{"Boxwood against Embree: primary rays on the same triangles"};
   int levels = 8, city = 2, repeats = 3;
@@ -294,8 +359,10 @@ int run(int argc, char** argv) {
   app.add_option("--threads", threads, "Thread counts")->delimiter(',');
   app.add_option("--repeats", repeats, "Renders per measurement (best is kept)")
       ->check(CLI::Range(1, 20));
-  bool only_sweep = false;
+  bool only_sweep = false, only_build = false;
   app.add_flag("--sweep", only_sweep, "Only Boxwood's hierarchy options on the asteroid");
+  app.add_flag("--build-only", only_build,
+               "Only the builds and memory of the asteroid (or --obj): no render");
   std::string obj, eye, look, up = "0,1,0";
   double fov = 40;
   HierarchyOptions ho;
@@ -318,6 +385,13 @@ int run(int argc, char** argv) {
     throw std::invalid_argument("--size must be WxH");
   if (only_sweep) {
     sweep(levels, w, h, repeats);
+    return 0;
+  }
+  if (only_build) {
+    if (obj.empty())
+      build_race("asteroid", asteroid(levels, 1), ho, repeats);
+    else
+      build_race(obj.substr(obj.find_last_of('/') + 1), obj_triangles(obj), ho, repeats);
     return 0;
   }
   if (!obj.empty()) {

@@ -5,6 +5,8 @@
 #include "core/terminal.h"
 
 #include <cmath>
+#include <cstring>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -119,15 +121,24 @@ Part GraphBuilder::cuboid(Vec3 size, uint32_t material) {
   return group(faces);
 }
 
-Affine GraphBuilder::child_map(const Affine& child_def_to_node, const Affine& parent_node_to_def,
-                               const Affine& place) {
+AffineLong GraphBuilder::check_place(const Affine& place) {
   if (!place.is_finite()) throw std::invalid_argument("a transform is not finite");
   auto inv = inverse(AffineLong(place));
   if (!inv || !place.inverse())
     throw std::invalid_argument("a transform is singular (zero scale?)");
+  return *inv;
+}
+
+Affine GraphBuilder::child_map(const Affine& child_def_to_node, const Affine& parent_node_to_def,
+                               const AffineLong& place_inverse) {
   // Rounded once: the steps may be far larger than the edge (core/affine_long.h).
   AffineLong parent(parent_node_to_def), child_frame(child_def_to_node);
-  return compose(child_frame, compose(*inv, parent)).narrow();
+  return compose(child_frame, compose(place_inverse, parent)).narrow();
+}
+
+Affine GraphBuilder::child_map(const Affine& child_def_to_node, const Affine& parent_node_to_def,
+                               const Affine& place) {
+  return child_map(child_def_to_node, parent_node_to_def, check_place(place));
 }
 
 void GraphBuilder::SummarySum::add(const Affine& to_child, const Summary& child,
@@ -187,18 +198,24 @@ Vec3 box_centre(Vec3 lo, Vec3 hi, const char* what) {
 
 }  // namespace
 
-Part GraphBuilder::add_centred(Node n, Vec3 centre, const SummarySum& sum) {
+NodeId GraphBuilder::put(Node n, NodeSlot at) {
+  if (!at.node) return graph_.add(std::move(n));
+  *at.node = std::move(n);
+  return at.id;
+}
+
+Part GraphBuilder::add_centred(Node n, Vec3 centre, const SummarySum& sum, NodeSlot at) {
   n.summary = sum.summary(n.half);
   Part p;
   p.half = n.half;
   p.summary = n.summary;
   p.area = sum.area;
   p.def_to_node = Affine::translate(-centre);
-  p.node = graph_.add(std::move(n));
+  p.node = put(std::move(n), at);
   return p;
 }
 
-Part GraphBuilder::group(std::span<const Placed> children, Vec3 lo, Vec3 hi) {
+Part GraphBuilder::group(std::span<const Placed> children, Vec3 lo, Vec3 hi, NodeSlot at) {
   if (children.empty()) throw std::invalid_argument("a group needs at least one child");
   Vec3 centre = box_centre(lo, hi, "a group");
   Affine node_to_def = Affine::translate(centre);
@@ -212,7 +229,7 @@ Part GraphBuilder::group(std::span<const Placed> children, Vec3 lo, Vec3 hi) {
     sum.add(e.to_child, c.part.summary, c.part.area);
     n.children.push_back(e);
   }
-  return add_centred(std::move(n), centre, sum);
+  return add_centred(std::move(n), centre, sum, at);
 }
 
 FaceItem GraphBuilder::face(std::span<const Vec3> pts, uint32_t material, double widen) const {
@@ -221,18 +238,51 @@ FaceItem GraphBuilder::face(std::span<const Vec3> pts, uint32_t material, double
   return f;
 }
 
-Part GraphBuilder::add_face(FaceItem face) {
+Part GraphBuilder::add_face(FaceItem face, NodeSlot at) {
   // Its summary is the one face() gave it, whatever was done to the node since.
   Part p;
   p.half = face.node.half;
   p.summary = face.node.summary;
   p.area = face.area;
   p.def_to_node = face.def_to_node;
-  p.node = graph_.add(std::move(face.node));
+  p.node = put(std::move(face.node), at);
   return p;
 }
 
-Part GraphBuilder::face_array(std::span<const PlacedFace> faces, Vec3 lo, Vec3 hi) {
+namespace {
+
+// `f` widened by `w` (core/face_array.h, face_reach): its rectangle and bounds
+// moved out by w. A bound that cuts no deeper than w into the rectangle goes:
+// a triangle's side along u, off the rectangle's side by rounding, would
+// otherwise take a side-list entry. The face stays within 2w of what it was.
+void widen(Face* f, double w) {
+  size_t kept = 0;
+  for (HalfPlane h : f->bounds) {
+    double len = std::hypot(h.a, h.b);
+    double depth = std::fabs(h.a) * f->hu + std::fabs(h.b) * f->hv - h.c;
+    if (depth <= w * len) continue;
+    h.c += w * len;
+    f->bounds[kept++] = h;
+  }
+  f->bounds.resize(kept);
+  f->hu += w;
+  f->hv += w;
+}
+
+// Whether every number of `f` that a face array rounds to a float stays finite.
+bool fits_float(const Face& f) {
+  auto fits = [](double x) { return std::fabs(x) <= std::numeric_limits<float>::max(); };
+  for (const auto& row : f.to_face.m)
+    for (double x : row)
+      if (!fits(x)) return false;
+  for (const HalfPlane& h : f.bounds)
+    if (!fits(h.a) || !fits(h.b) || !fits(h.c)) return false;
+  return fits(f.hu) && fits(f.hv);
+}
+
+}  // namespace
+
+Part GraphBuilder::face_array(std::span<const PlacedFace> faces, Vec3 lo, Vec3 hi, NodeSlot at) {
   if (faces.empty()) throw std::invalid_argument("a face array needs at least one face");
   Vec3 centre = box_centre(lo, hi, "a face array");
   Affine node_to_def = Affine::translate(centre);
@@ -243,12 +293,28 @@ Part GraphBuilder::face_array(std::span<const PlacedFace> faces, Vec3 lo, Vec3 h
   n.material = faces[0].face->node.material;
   SummarySum sum;
   n.faces.reserve(faces.size());
+  const double w = face_reach(n.half);
+  // The faces of an array mostly share one placement: its inverse, and its
+  // composition with the array's frame (child_map's inner step), once.
+  const Affine* last_place = nullptr;
+  AffineLong to_place;
   for (const PlacedFace& f : faces) {
-    Affine to_face = child_map(f.face->def_to_node, node_to_def, f.place);
+    if (!last_place || std::memcmp(last_place, &f.place, sizeof(Affine)) != 0) {
+      to_place = compose(check_place(f.place), AffineLong(node_to_def));
+      last_place = &f.place;
+    }
+    Affine to_face = compose(AffineLong(f.face->def_to_node), to_place).narrow();
     sum.add(to_face, f.face->node.summary, f.face->area);
-    n.faces.push_back(face_of(f.face->node, to_face));
+    Face face = face_of(f.face->node, to_face);
+    widen(&face, w);
+    if (!fits_float(face)) throw std::invalid_argument("a face is too large for single precision");
+    n.faces.push_back(face);
   }
-  return add_centred(std::move(n), centre, sum);
+  return add_centred(std::move(n), centre, sum, at);
+}
+
+void GraphBuilder::add_nodes(std::vector<Node> nodes) {
+  for (Node& n : nodes) graph_.add(std::move(n));
 }
 
 Edge GraphBuilder::root_edge(const Part& root, const Affine& place) const {

@@ -6,6 +6,7 @@
 #include <span>
 #include <vector>
 
+#include "core/affine_long.h"
 #include "core/material.h"
 #include "core/node.h"
 #include "core/scene.h"
@@ -53,6 +54,16 @@ class GraphSink {
   virtual NodeCounts counts(NodeId root) const = 0;
 };
 
+// Where a built node goes: appended to the graph (the default), or moved into
+// `*node`, which the caller appends later as node `id`. A parallel build fills
+// slots in any order and appends them in id order, so ids and edges never
+// depend on the schedule (scenes/auto_hierarchy.cpp). Building into a slot
+// touches no shared state, so different slots may be filled at once.
+struct NodeSlot {
+  Node* node = nullptr;
+  NodeId id = kNoNode;
+};
+
 class GraphBuilder {
  public:
   GraphBuilder(MemoryGraph& graph, const std::vector<Material>& materials)
@@ -83,17 +94,24 @@ class GraphBuilder {
   // A group whose box is [lo, hi] in its definition frame instead of the hull
   // of its children's boxes: a tighter box (around the points of the surfaces
   // below, as mesh hierarchies make) that the caller vouches contains them.
-  Part group(std::span<const Placed> children, Vec3 lo, Vec3 hi);
+  Part group(std::span<const Placed> children, Vec3 lo, Vec3 hi, NodeSlot at = {});
 
   // A convex planar polygon as a face for a face array (as polygon(), but
   // added to no graph). Throws std::invalid_argument as polygon() does.
   FaceItem face(std::span<const Vec3> points, uint32_t material, double widen = 0) const;
   // A face as a node of its own (a polygon terminal).
-  Part add_face(FaceItem face);
+  Part add_face(FaceItem face, NodeSlot at = {});
   // A face array of the placed faces (at least one), its box [lo, hi] in its
   // definition frame (which the caller vouches holds them). Its summary is
   // the one group() would give the faces as nodes.
-  Part face_array(std::span<const PlacedFace> faces, Vec3 lo, Vec3 hi);
+  // Faces are held in single precision, each widened by face_reach of the
+  // array's box (core/face_array.h).
+  Part face_array(std::span<const PlacedFace> faces, Vec3 lo, Vec3 hi, NodeSlot at = {});
+
+  // The id the next node added will have, and nodes added in order (those
+  // built into slots, NodeSlot).
+  NodeId next_id() const { return graph_.end_id(); }
+  void add_nodes(std::vector<Node> nodes);
 
   // The edge that puts `root` (placed by `place` in the world) under the world.
   Edge root_edge(const Part& root, const Affine& place = Affine::identity()) const;
@@ -104,6 +122,11 @@ class GraphBuilder {
   // placement.
   static Affine child_map(const Affine& child_def_to_node, const Affine& parent_node_to_def,
                           const Affine& place);
+  // The same, given `place`'s inverse in extended precision (checked by
+  // check_place): what maps of many children under one placement share.
+  static Affine child_map(const Affine& child_def_to_node, const Affine& parent_node_to_def,
+                          const AffineLong& place_inverse);
+  static AffineLong check_place(const Affine& place);
 
   // Streams to `sink` at each checkpoint (nullptr: the graph keeps everything).
   void set_sink(GraphSink* sink) { sink_ = sink; }
@@ -125,7 +148,8 @@ class GraphBuilder {
   struct SummarySum;
   // Adds a node whose box is centred at `centre` of its definition frame, its
   // summary from `sum`.
-  Part add_centred(Node n, Vec3 centre, const SummarySum& sum);
+  Part add_centred(Node n, Vec3 centre, const SummarySum& sum, NodeSlot at = {});
+  NodeId put(Node n, NodeSlot at);
   struct SummarySum {
     Vec3 normal{0, 0, 0};
     Color albedo{0, 0, 0};

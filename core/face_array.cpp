@@ -24,39 +24,59 @@ void FaceArray::reserve(size_t n) {
   s_->blocks.reserve((n + kFaceLanes - 1) / kFaceLanes);
 }
 
+FaceArray::Extra& FaceArray::extra() {
+  if (!s_->extra) s_->extra = std::make_unique<Extra>();
+  return *s_->extra;
+}
+
+namespace {
+
+// A half-plane's numbers as floats. Through volatile floats: g++ 12 -O3
+// vectorised {float(h.a), float(h.b)} into a plain copy of the two doubles
+// (seen in this function's code; the scalar c was rounded).
+HalfPlane rounded(const HalfPlane& h) {
+  volatile float a = static_cast<float>(h.a), b = static_cast<float>(h.b),
+                 c = static_cast<float>(h.c);
+  return {a, b, c};
+}
+
+}  // namespace
+
 void FaceArray::push_back(const Face& f) {
   if (!s_) s_ = std::make_unique<Storage>();
   Storage& s = *s_;
   uint32_t k = s.size % kFaceLanes;
-  if (k == 0) {
-    FaceBlock b{};
-    s.blocks.push_back(b);
-  }
+  if (k == 0) s.blocks.push_back(FaceBlock{});
   FaceBlock& b = s.blocks.back();
   for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 4; ++c) b.m[r][c][k] = f.to_face.m[r][c];
-  b.hu[k] = f.hu;
-  b.hv[k] = f.hv;
+    for (int c = 0; c < 4; ++c) b.m[r][c][k] = static_cast<float>(f.to_face.m[r][c]);
+  b.hu[k] = static_cast<float>(f.hu);
+  b.hv[k] = static_cast<float>(f.hv);
   for (int j = 0; j < kInlineBounds; ++j) {
     HalfPlane h =
         static_cast<size_t>(j) < f.bounds.size() ? f.bounds[static_cast<size_t>(j)] : HalfPlane{};
-    b.bound[j][0][k] = h.a;
-    b.bound[j][1][k] = h.b;
-    b.bound[j][2][k] = h.c;
+    b.bound[j][0][k] = static_cast<float>(h.a);
+    b.bound[j][1][k] = static_cast<float>(h.b);
+    b.bound[j][2][k] = static_cast<float>(h.c);
   }
-  b.material[k] = f.material;
-  b.lanes = k + 1;
+  if (s.size == 0) s.material = f.material;
+  if (f.material != s.material && (!s.extra || s.extra->materials.empty()))
+    extra().materials.assign(s.size, s.material);
+  if (s.extra && !s.extra->materials.empty()) s.extra->materials.push_back(f.material);
 
   // Further bounds: the side list exists once a face needs it.
-  if (f.bounds.size() > kInlineBounds && s.more_begin.empty()) s.more_begin.assign(s.size + 1, 0);
-  if (!s.more_begin.empty()) {
-    for (size_t j = kInlineBounds; j < f.bounds.size(); ++j) s.more.push_back(f.bounds[j]);
-    s.more_begin.push_back(static_cast<uint32_t>(s.more.size()));
+  if (f.bounds.size() > kInlineBounds && !has_more_bounds())
+    extra().more_begin.assign(s.size + 1, 0);
+  if (has_more_bounds()) {
+    Extra& e = *s.extra;
+    for (size_t j = kInlineBounds; j < f.bounds.size(); ++j) e.more.push_back(rounded(f.bounds[j]));
+    e.more_begin.push_back(static_cast<uint32_t>(e.more.size()));
   }
   bool plain = !f.has_plane && f.normal.x == 0 && f.normal.y == 0 && f.normal.z == 1;
-  if (!plain || !s.shading.empty()) {
-    s.shading.resize(s.size);  // the faces before, plain
-    s.shading.push_back({f.normal, f.has_plane, f.plane});
+  if (!plain || (s.extra && !s.extra->shading.empty())) {
+    Extra& e = extra();
+    e.shading.resize(s.size);  // the faces before, plain
+    e.shading.push_back({f.normal, f.has_plane, f.plane});
   }
   s.size++;
 }
@@ -71,12 +91,12 @@ Affine FaceArray::to_face(size_t i) const {
 }
 
 Vec3 FaceArray::normal(size_t i) const {
-  return s_->shading.empty() ? Vec3{0, 0, 1} : s_->shading[i].normal;
+  return !s_->extra || s_->extra->shading.empty() ? Vec3{0, 0, 1} : s_->extra->shading[i].normal;
 }
 
 const double* FaceArray::plane(size_t i) const {
-  if (s_->shading.empty() || !s_->shading[i].has_plane) return nullptr;
-  return s_->shading[i].plane.data();
+  if (!s_->extra || s_->extra->shading.empty() || !s_->extra->shading[i].has_plane) return nullptr;
+  return s_->extra->shading[i].plane.data();
 }
 
 namespace {
@@ -93,9 +113,7 @@ size_t inline_bounds(const FaceBlock& b, size_t k) {
 }  // namespace
 
 size_t FaceArray::bound_count(size_t i) const {
-  size_t n = inline_bounds(block(i), i % kFaceLanes);
-  if (!s_->more_begin.empty()) n += s_->more_begin[i + 1] - s_->more_begin[i];
-  return n;
+  return inline_bounds(block(i), i % kFaceLanes) + more_bounds(i).size();
 }
 
 size_t FaceArray::bounds(size_t i, HalfPlane* out, size_t capacity) const {
@@ -103,9 +121,8 @@ size_t FaceArray::bounds(size_t i, HalfPlane* out, size_t capacity) const {
   size_t k = i % kFaceLanes, n = 0;
   for (size_t j = 0; j < inline_bounds(b, k) && n < capacity; ++j)
     out[n++] = {b.bound[j][0][k], b.bound[j][1][k], b.bound[j][2][k]};
-  if (!s_->more_begin.empty())
-    for (uint32_t j = s_->more_begin[i]; j < s_->more_begin[i + 1] && n < capacity; ++j)
-      out[n++] = s_->more[j];
+  for (const HalfPlane& h : more_bounds(i))
+    if (n < capacity) out[n++] = h;
   return n;
 }
 
@@ -127,9 +144,12 @@ Face FaceArray::operator[](size_t i) const {
 
 size_t FaceArray::bytes() const {
   if (!s_) return 0;
-  return sizeof(Storage) + s_->blocks.capacity() * sizeof(FaceBlock) +
-         s_->more_begin.capacity() * sizeof(uint32_t) + s_->more.capacity() * sizeof(HalfPlane) +
-         s_->shading.capacity() * sizeof(Shading);
+  size_t b = sizeof(Storage) + s_->blocks.capacity() * sizeof(FaceBlock);
+  if (const Extra* e = s_->extra.get())
+    b += sizeof(Extra) + e->more_begin.capacity() * sizeof(uint32_t) +
+         e->more.capacity() * sizeof(HalfPlane) + e->shading.capacity() * sizeof(Shading) +
+         e->materials.capacity() * sizeof(uint32_t);
+  return b;
 }
 
 std::string check_faces(const FaceArray& fa) {
@@ -174,8 +194,7 @@ bool lane_hit(const FaceArray& fa, size_t i, const Ray& r, double tmin, double t
 int face_block_hits_scalar(const FaceArray& fa, size_t b, const Ray& r, double tmin, double tmax,
                            double t[kFaceLanes]) {
   int mask = 0;
-  const FaceBlock& fb = fa.block_at(b);
-  for (uint32_t k = 0; k < fb.lanes; ++k)
+  for (uint32_t k = 0; k < fa.lanes(b); ++k)
     if (lane_hit(fa, b * kFaceLanes + k, r, tmin, tmax, &t[k])) mask |= 1 << k;
   return mask;
 }
@@ -184,6 +203,11 @@ namespace {
 
 __attribute__((target("avx2"))) inline __m256d abs4(__m256d x) {
   return _mm256_andnot_pd(_mm256_set1_pd(-0.0), x);
+}
+
+// Four floats as four doubles (exactly, as the scalar path's conversions).
+__attribute__((target("avx2"))) inline __m256d load4(const float* p) {
+  return _mm256_cvtps_pd(_mm_load_ps(p));
 }
 
 }  // namespace
@@ -203,8 +227,8 @@ __attribute__((target("avx2"))) int face_block_hits_avx2(const FaceArray& fa, si
   const double ro[3] = {r.o.x, r.o.y, r.o.z}, rd[3] = {r.d.x, r.d.y, r.d.z};
   __m256d o[3], d[3];
   for (int row = 0; row < 3; ++row) {
-    __m256d m0 = _mm256_load_pd(fb.m[row][0]), m1 = _mm256_load_pd(fb.m[row][1]),
-            m2 = _mm256_load_pd(fb.m[row][2]), m3 = _mm256_load_pd(fb.m[row][3]);
+    __m256d m0 = load4(fb.m[row][0]), m1 = load4(fb.m[row][1]), m2 = load4(fb.m[row][2]),
+            m3 = load4(fb.m[row][3]);
     o[row] = _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(m0, _mm256_set1_pd(ro[0])),
                                                        _mm256_mul_pd(m1, _mm256_set1_pd(ro[1]))),
                                          _mm256_mul_pd(m2, _mm256_set1_pd(ro[2]))),
@@ -232,12 +256,10 @@ __attribute__((target("avx2"))) int face_block_hits_avx2(const FaceArray& fa, si
                              _mm256_mul_pd(carried, _mm256_add_pd(one, slope_u)));
   __m256d ev = _mm256_add_pd(_mm256_mul_pd(_mm256_add_pd(abs4(o[1]), abs4(tdv)), g4),
                              _mm256_mul_pd(carried, _mm256_add_pd(one, slope_v)));
-  __m256d out =
-      _mm256_or_pd(_mm256_cmp_pd(abs4(u), _mm256_add_pd(_mm256_load_pd(fb.hu), eu), _CMP_GT_OQ),
-                   _mm256_cmp_pd(abs4(v), _mm256_add_pd(_mm256_load_pd(fb.hv), ev), _CMP_GT_OQ));
+  __m256d out = _mm256_or_pd(_mm256_cmp_pd(abs4(u), _mm256_add_pd(load4(fb.hu), eu), _CMP_GT_OQ),
+                             _mm256_cmp_pd(abs4(v), _mm256_add_pd(load4(fb.hv), ev), _CMP_GT_OQ));
   for (int j = 0; j < kInlineBounds; ++j) {
-    __m256d a = _mm256_load_pd(fb.bound[j][0]), bb = _mm256_load_pd(fb.bound[j][1]),
-            c = _mm256_load_pd(fb.bound[j][2]);
+    __m256d a = load4(fb.bound[j][0]), bb = load4(fb.bound[j][1]), c = load4(fb.bound[j][2]);
     __m256d au = _mm256_mul_pd(a, u), bv = _mm256_mul_pd(bb, v);
     __m256d slack = _mm256_add_pd(
         _mm256_add_pd(_mm256_mul_pd(_mm256_add_pd(_mm256_add_pd(abs4(au), abs4(bv)), abs4(c)), g4),
@@ -246,7 +268,7 @@ __attribute__((target("avx2"))) int face_block_hits_avx2(const FaceArray& fa, si
     out = _mm256_or_pd(out,
                        _mm256_cmp_pd(_mm256_add_pd(au, bv), _mm256_add_pd(c, slack), _CMP_GT_OQ));
   }
-  int mask = _mm256_movemask_pd(_mm256_andnot_pd(out, keep)) & ((1 << fb.lanes) - 1);
+  int mask = _mm256_movemask_pd(_mm256_andnot_pd(out, keep)) & ((1 << fa.lanes(b)) - 1);
   if (mask == 0) return 0;
   _mm256_storeu_pd(t, th);
   if (fa.has_more_bounds()) {

@@ -9,6 +9,7 @@
 // the face there, exactly as a face node under an edge would be met. Face i is
 // surface extend_path(path, i), as the i-th child of the node was.
 #pragma once
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <memory>
@@ -35,17 +36,28 @@ struct Face {
   std::array<double, kNormalPlaneParams> plane{};
 };
 
+// How far rounding its faces to single precision may move an edge, at most,
+// in an array whose box has half-size `half` (the faces lie in the box, so
+// their maps and bounds are of its size): about 8 float roundings of |half|,
+// doubled. GraphBuilder::face_array widens each face by it, so neighbours
+// still meet without a crack, and boxes above faces are padded by a few
+// times it (scenes/auto_hierarchy.cpp) so they still hold the widened faces.
+inline double face_reach(Vec3 half) {
+  return length(half) * 0x1p-20;
+}
+
 constexpr int kFaceLanes = 4;
 constexpr int kInlineBounds = 2;  // a triangle's: more go to a side list
 
 // Four faces; lane k is face 4·b + k. A bound slot a face does not use holds
-// 0·u + 0·v ≤ 0, which every point meets.
+// 0·u + 0·v ≤ 0, which every point meets. The numbers are single precision
+// (a face's data is what its floats say: push_back rounds it) and every test
+// reads them into doubles and computes in double, so the scalar and AVX2
+// paths still give the same bits; 80 bytes a face instead of 168.
 struct alignas(32) FaceBlock {
-  double m[3][4][kFaceLanes];  // the maps, row-major 3×4
-  double hu[kFaceLanes], hv[kFaceLanes];
-  double bound[kInlineBounds][3][kFaceLanes];  // a, b, c of the first two bounds
-  uint32_t material[kFaceLanes];
-  uint32_t lanes;  // faces in this block, 1..4
+  float m[3][4][kFaceLanes];  // the maps, row-major 3×4
+  float hu[kFaceLanes], hv[kFaceLanes];
+  float bound[kInlineBounds][3][kFaceLanes];  // a, b, c of the first two bounds
 };
 
 class FaceArray {
@@ -60,12 +72,15 @@ class FaceArray {
   size_t size() const { return s_ ? s_->size : 0; }
   bool empty() const { return size() == 0; }
   Face operator[](size_t i) const;
+  // Adds the face with its numbers rounded to single precision (to nearest).
   void push_back(const Face& f);
   void reserve(size_t n);
 
   // Face i's parts.
   Affine to_face(size_t i) const;
-  uint32_t material(size_t i) const { return block(i).material[i % kFaceLanes]; }
+  uint32_t material(size_t i) const {
+    return s_->extra && !s_->extra->materials.empty() ? s_->extra->materials[i] : s_->material;
+  }
   Vec3 normal(size_t i) const;          // the data's normal, in the face's frame
   const double* plane(size_t i) const;  // its normal plane, or null
   // Every bound of face i (the inline ones first), into `out`; returns how many.
@@ -75,34 +90,52 @@ class FaceArray {
   double hv(size_t i) const { return block(i).hv[i % kFaceLanes]; }
 
   // Whether some face has bounds past the inline ones, and face i's.
-  bool has_more_bounds() const { return s_ && !s_->more_begin.empty(); }
+  bool has_more_bounds() const { return s_ && s_->extra && !s_->extra->more_begin.empty(); }
   std::span<const HalfPlane> more_bounds(size_t i) const {
-    if (s_->more_begin.empty()) return {};
-    return {s_->more.data() + s_->more_begin[i], s_->more_begin[i + 1] - s_->more_begin[i]};
+    if (!has_more_bounds()) return {};
+    const Extra& e = *s_->extra;
+    return {e.more.data() + e.more_begin[i], e.more_begin[i + 1] - e.more_begin[i]};
   }
 
   size_t block_count() const { return s_ ? s_->blocks.size() : 0; }
   const FaceBlock& block_at(size_t b) const { return s_->blocks[b]; }
+  // Faces in block b, 1..4.
+  uint32_t lanes(size_t b) const {
+    return static_cast<uint32_t>(std::min<size_t>(kFaceLanes, s_->size - b * kFaceLanes));
+  }
 
   // Heap bytes held (for a working set's budget).
   size_t bytes() const;
 
  private:
   // What few faces have: bounds past the inline ones, a normal other than +z
-  // or a normal plane. Kept only once some face needs them.
+  // or a normal plane, a material other than the first face's. Kept only once
+  // some face needs them, outside the storage every array has.
   struct Shading {
     Vec3 normal{0, 0, 1};
     bool has_plane = false;
     std::array<double, kNormalPlaneParams> plane{};
   };
-  struct Storage {
-    std::vector<FaceBlock> blocks;
+  struct Extra {
     std::vector<uint32_t> more_begin;  // face i's further bounds: [more_begin[i], more_begin[i+1])
     std::vector<HalfPlane> more;
-    std::vector<Shading> shading;  // empty, or one per face
+    std::vector<Shading> shading;     // empty, or one per face
+    std::vector<uint32_t> materials;  // empty, or one per face
+  };
+  struct Storage {
+    std::vector<FaceBlock> blocks;
+    std::unique_ptr<Extra> extra;
     uint32_t size = 0;
+    uint32_t material = 0;  // every face's, unless extra->materials says otherwise
+    Storage() = default;
+    Storage(const Storage& o)
+        : blocks(o.blocks),
+          extra(o.extra ? std::make_unique<Extra>(*o.extra) : nullptr),
+          size(o.size),
+          material(o.material) {}
   };
   const FaceBlock& block(size_t i) const { return s_->blocks[i / kFaceLanes]; }
+  Extra& extra();
   std::unique_ptr<Storage> s_;
 };
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <span>
 #include <stdexcept>
 #include <vector>
 
@@ -36,7 +37,10 @@ Node polygon_node(std::span<const Vec3> pts, uint32_t material, Affine* def_to_n
   u = normalize(u - z * dot(u, z));
   Vec3 v = cross(z, u);
   // Polygon coordinates in (u, v), checked for planarity.
-  std::vector<std::array<double, 2>> q(n);
+  // On the stack for the usual few corners: a mesh import makes one per face.
+  std::array<std::array<double, 2>, 16> few;
+  std::vector<std::array<double, 2>> many(n > few.size() ? n : 0);
+  std::span<std::array<double, 2>> q = n > few.size() ? std::span(many) : std::span(few.data(), n);
   double lo_u = kInfinity, hi_u = -kInfinity, lo_v = kInfinity, hi_v = -kInfinity;
   for (size_t i = 0; i < n; ++i) {
     Vec3 d = pts[i] - centroid;

@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <unordered_map>
 
+#include <tbb/parallel_for.h>
+
 #include "scenes/principal_axes.h"
 
 namespace boxwood {
@@ -38,38 +40,73 @@ double half_area(Vec3 h) {
 // growing geometrically) still gives a hierarchy of logarithmic depth.
 constexpr int kSahDepth = 24;
 
+// The hierarchy is built in two passes, each in parallel over subtrees
+// (oneTBB): `plan` partitions the items top-down (frames, boxes, groups: the
+// geometry), `emit` builds the nodes bottom-up, each into a slot whose id was
+// fixed by the plan (the serial build's order: a node's subtrees in order, its
+// face array, then the node). So the graph, its ids and every bit of it are
+// the same whatever the thread count or the schedule.
 class Builder {
  public:
   Builder(GraphBuilder& b, HierarchyItems& items, const HierarchyOptions& o, double pad)
       : builder_(b), items_(items), o_(o), pad_(pad) {}
 
-  Placed build(std::vector<uint32_t> ids, int depth);
+  Placed build(std::vector<uint32_t> ids);
 
  private:
+  // A node as planned: its frame and box, its single faces (for one face array)
+  // and its other children in order, each an item made as it is or a planned
+  // node.
+  struct Plan {
+    Affine to_frame;
+    Bounds all, face_box;
+    bool has_faces = false;       // any face item below (its boxes are padded for them)
+    std::vector<uint32_t> faces;  // items
+    struct Child {
+      uint32_t item = 0;
+      int sub = -1;                // while planning: which of the node's subtrees
+      std::unique_ptr<Plan> plan;  // null: the item itself
+      Placed made;                 // the item, once made
+    };
+    std::vector<Child> children;
+    size_t nodes = 0;  // nodes this subtree adds
+  };
   // A cluster: items [begin, end) of the node's local arrays.
   struct Cluster {
     size_t begin, end;
     Bounds bounds;
     size_t size() const { return end - begin; }
   };
-  bool split(Cluster& c, std::vector<uint32_t>& order, Cluster* right, bool by_count) const;
+  // Per node being split: the items' bounds and centres in its frame.
+  struct Local {
+    std::vector<Bounds> box;
+    std::vector<Vec3> centre;
+  };
+  bool split(const Local& l, Cluster& c, std::vector<uint32_t>& order, Cluster* right,
+             bool by_count) const;
+  std::unique_ptr<Plan> plan(std::vector<uint32_t> ids, int depth) const;
+  void make_items(Plan& p);
+  Placed emit(const Plan& p, NodeId first, std::vector<Node>& slots, NodeId base);
+  Vec3 padding(const Bounds& b, bool faces) const;
 
   GraphBuilder& builder_;
   HierarchyItems& items_;
   const HierarchyOptions& o_;
   double pad_;  // every box grows by this: the rounding of building it
-  std::vector<Vec3> scratch_;
-  // Per node being split: the items' bounds and centres in its frame.
-  std::vector<Bounds> box_;
-  std::vector<Vec3> centre_;
 };
 
-bool Builder::split(Cluster& c, std::vector<uint32_t>& order, Cluster* right, bool by_count) const {
+// Subtrees of fewer items are planned and emitted on the calling thread: a
+// task costs more than they do.
+constexpr size_t kParallelItems = 512;
+constexpr size_t kParallelNodes = 32;
+
+bool Builder::split(const Local& l, Cluster& c, std::vector<uint32_t>& order, Cluster* right,
+                    bool by_count) const {
   if (c.size() < 2) return false;
   auto first = order.begin() + static_cast<std::ptrdiff_t>(c.begin);
   auto last = order.begin() + static_cast<std::ptrdiff_t>(c.end);
   Bounds cb;
-  for (auto it = first; it != last; ++it) cb.add(centre_[*it]);
+  for (auto it = first; it != last; ++it) cb.add(l.centre[*it]);
   int best_axis = -1;
   double best_cost = kInfinity;
   int best_bin = 0;
@@ -81,8 +118,8 @@ bool Builder::split(Cluster& c, std::vector<uint32_t>& order, Cluster* right, bo
     std::vector<Bounds> bin(static_cast<size_t>(nb));
     std::vector<size_t> count(static_cast<size_t>(nb), 0);
     for (auto it = first; it != last; ++it) {
-      int b = std::min(nb - 1, static_cast<int>((centre_[*it][axis] - lo) * scale));
-      bin[static_cast<size_t>(b)].add(box_[*it]);
+      int b = std::min(nb - 1, static_cast<int>((l.centre[*it][axis] - lo) * scale));
+      bin[static_cast<size_t>(b)].add(l.box[*it]);
       count[static_cast<size_t>(b)]++;
     }
     // Sweep: cost of splitting after bin k is area(L)·|L| + area(R)·|R|.
@@ -112,7 +149,7 @@ bool Builder::split(Cluster& c, std::vector<uint32_t>& order, Cluster* right, bo
     int a = best_axis;
     double lo = cb.lo[a], scale = nb / (cb.hi[a] - cb.lo[a]);
     mid = std::partition(first, last, [&](uint32_t i) {
-      return std::min(nb - 1, static_cast<int>((centre_[i][a] - lo) * scale)) < best_bin;
+      return std::min(nb - 1, static_cast<int>((l.centre[i][a] - lo) * scale)) < best_bin;
     });
   } else {
     // All centres coincide, or past the SAH depth: halve along the widest axis.
@@ -120,7 +157,7 @@ bool Builder::split(Cluster& c, std::vector<uint32_t>& order, Cluster* right, bo
     int a = e.x >= e.y && e.x >= e.z ? 0 : (e.y >= e.z ? 1 : 2);
     mid = first + static_cast<std::ptrdiff_t>(c.size() / 2);
     std::nth_element(first, mid, last, [&](uint32_t i, uint32_t j) {
-      return centre_[i][a] < centre_[j][a] || (centre_[i][a] == centre_[j][a] && i < j);
+      return l.centre[i][a] < l.centre[j][a] || (l.centre[i][a] == l.centre[j][a] && i < j);
     });
   }
   if (mid == first || mid == last) return false;
@@ -128,38 +165,50 @@ bool Builder::split(Cluster& c, std::vector<uint32_t>& order, Cluster* right, bo
   *right = {m, c.end, {}};
   c.end = m;
   c.bounds = Bounds{};
-  for (size_t i = c.begin; i < c.end; ++i) c.bounds.add(box_[order[i]]);
-  for (size_t i = right->begin; i < right->end; ++i) right->bounds.add(box_[order[i]]);
+  for (size_t i = c.begin; i < c.end; ++i) c.bounds.add(l.box[order[i]]);
+  for (size_t i = right->begin; i < right->end; ++i) right->bounds.add(l.box[order[i]]);
   return true;
 }
 
-Placed Builder::build(std::vector<uint32_t> ids, int depth) {
-  if (ids.size() == 1) return items_.make(ids[0]);
+Vec3 Builder::padding(const Bounds& b, bool faces) const {
+  // Padded also for faces rounded to single precision and widened in a face
+  // array (core/face_array.h): a box holds every point of its faces, so its
+  // half-diagonal is at least that of any array below over √3, and 8 times its
+  // own reach is more than the 2 reaches a widened face may grow by. Boxes
+  // over no face item keep the pad they had.
+  double p = faces ? pad_ + 8 * face_reach((b.hi - b.lo) * 0.5) : pad_;
+  return {p, p, p};
+}
+
+std::unique_ptr<Builder::Plan> Builder::plan(std::vector<uint32_t> ids, int depth) const {
+  auto out = std::make_unique<Plan>();
+  Plan& p = *out;
+  std::vector<Vec3> scratch;
   // The node's frame: principal axes of all its points (or the mesh's axes).
   Moments mo;
   for (uint32_t id : ids) {
-    items_.points(id, &scratch_);
-    for (Vec3 p : scratch_) mo.add(p);
+    items_.points(id, &scratch);
+    for (Vec3 q : scratch) mo.add(q);
+    p.has_faces = p.has_faces || items_.is_face(id);
   }
   Axes ax = o_.oriented ? mo.axes() : Axes{{Vec3{1, 0, 0}, Vec3{0, 1, 0}, Vec3{0, 0, 1}}, {}};
-  Affine to_frame;  // the items' frame → this node's axes
   for (int r = 0; r < 3; ++r)
-    to_frame.m[static_cast<size_t>(r)] = {ax.axis[static_cast<size_t>(r)].x,
-                                          ax.axis[static_cast<size_t>(r)].y,
-                                          ax.axis[static_cast<size_t>(r)].z, 0};
+    p.to_frame.m[static_cast<size_t>(r)] = {ax.axis[static_cast<size_t>(r)].x,
+                                            ax.axis[static_cast<size_t>(r)].y,
+                                            ax.axis[static_cast<size_t>(r)].z, 0};
 
   // The items' bounds in the node's axes; together, the node's own box (the
   // hull of the points below, tighter than the hull of the children's boxes).
-  box_.assign(ids.size(), Bounds{});
-  centre_.assign(ids.size(), Vec3{});
-  Bounds all;
+  Local l;
+  l.box.assign(ids.size(), Bounds{});
+  l.centre.assign(ids.size(), Vec3{});
   for (size_t k = 0; k < ids.size(); ++k) {
-    items_.points(ids[k], &scratch_);
-    for (Vec3 p : scratch_) box_[k].add(to_frame.vector(p));
-    centre_[k] = box_[k].centre();
-    all.add(box_[k]);
+    items_.points(ids[k], &scratch);
+    for (Vec3 q : scratch) l.box[k].add(p.to_frame.vector(q));
+    l.centre[k] = l.box[k].centre();
+    p.all.add(l.box[k]);
   }
-  // Groups of local indices (into ids, box_ and centre_).
+  // Groups of local indices (into ids and l).
   std::vector<std::vector<uint32_t>> groups;
   if (ids.size() <= static_cast<size_t>(o_.leaf)) {
     for (uint32_t k = 0; k < ids.size(); ++k) groups.push_back({k});
@@ -167,22 +216,26 @@ Placed Builder::build(std::vector<uint32_t> ids, int depth) {
     std::vector<uint32_t> order(ids.size());
     std::iota(order.begin(), order.end(), 0u);
     std::vector<Cluster> clusters{{0, ids.size(), {}}};
-    for (size_t k = 0; k < ids.size(); ++k) clusters[0].bounds.add(box_[k]);
+    for (size_t k = 0; k < ids.size(); ++k) clusters[0].bounds.add(l.box[k]);
+    // With full_leaves, a cluster of at most `leaf` items is not split again:
+    // split, it would leave leaves of a few faces, each a node and a child
+    // lane (on igea, 6.7 faces a leaf at leaf 16).
+    const size_t least = o_.full_leaves ? static_cast<size_t>(o_.leaf) + 1 : 2;
     while (clusters.size() < static_cast<size_t>(o_.branching)) {
       // Split the cluster that costs most: area × items.
       size_t pick = clusters.size();
       double worst = -1;
       for (size_t c = 0; c < clusters.size(); ++c) {
         double cost = clusters[c].bounds.area() * static_cast<double>(clusters[c].size());
-        if (clusters[c].size() > 1 && cost > worst) {
+        if (clusters[c].size() >= least && cost > worst) {
           worst = cost;
           pick = c;
         }
       }
       if (pick == clusters.size()) break;
       Cluster right{};
-      if (!split(clusters[pick], order, &right, depth >= kSahDepth)) {
-        if (!split(clusters[pick], order, &right, true)) break;
+      if (!split(l, clusters[pick], order, &right, depth >= kSahDepth)) {
+        if (!split(l, clusters[pick], order, &right, true)) break;
       }
       clusters.push_back(right);
     }
@@ -193,49 +246,112 @@ Placed Builder::build(std::vector<uint32_t> ids, int depth) {
     }
   }
   // Children that are single faces go into one face array; the rest are
-  // built below (or made, for single items).
-  // (Faces first: building below reuses box_.)
-  std::vector<FaceItem> faces;
-  Bounds face_box;
+  // planned below (or made, for single items).
+  std::vector<std::vector<uint32_t>> subs;
   for (const auto& g : groups) {
     if (g.size() == 1 && items_.is_face(ids[g[0]])) {
-      faces.push_back(items_.make_face(ids[g[0]]));
-      face_box.add(box_[g[0]]);
+      p.faces.push_back(ids[g[0]]);
+      p.face_box.add(l.box[g[0]]);
+      continue;
     }
+    Plan::Child c;
+    if (g.size() == 1) {
+      c.item = ids[g[0]];
+    } else {
+      std::vector<uint32_t> sub;
+      sub.reserve(g.size());
+      for (uint32_t k : g) sub.push_back(ids[k]);
+      c.sub = static_cast<int>(subs.size());
+      subs.push_back(std::move(sub));
+    }
+    p.children.push_back(std::move(c));
   }
-  std::vector<Placed> children;
-  children.reserve(groups.size());
-  for (const auto& g : groups) {
-    if (g.size() == 1 && items_.is_face(ids[g[0]])) continue;
-    std::vector<uint32_t> sub;
-    sub.reserve(g.size());
-    for (uint32_t k : g) sub.push_back(ids[k]);
-    Placed p = build(std::move(sub), depth + 1);
-    p.place = compose(to_frame, p.place);
-    children.push_back(std::move(p));
+  ids = {};
+  l = {};
+  std::vector<std::unique_ptr<Plan>> planned(subs.size());
+  auto one = [&](size_t k) { planned[k] = plan(std::move(subs[k]), depth + 1); };
+  size_t items = 0;
+  for (const auto& sub : subs) items += sub.size();
+  if (items >= kParallelItems)
+    tbb::parallel_for(size_t{0}, subs.size(), one);
+  else
+    for (size_t k = 0; k < subs.size(); ++k) one(k);
+  p.nodes = 1 + (!p.children.empty() && !p.faces.empty() ? 1 : 0);
+  for (Plan::Child& ch : p.children)
+    if (ch.sub >= 0) {
+      ch.plan = std::move(planned[static_cast<size_t>(ch.sub)]);
+      p.nodes += ch.plan->nodes;
+    }
+  return out;
+}
+void Builder::make_items(Plan& p) {
+  for (Plan::Child& c : p.children) {
+    if (c.plan)
+      make_items(*c.plan);
+    else
+      c.made = items_.make(c.item);
   }
-  ids.clear();
-  ids.shrink_to_fit();
-  Vec3 pad{pad_, pad_, pad_};
+}
+
+Placed Builder::emit(const Plan& p, NodeId first, std::vector<Node>& slots, NodeId base) {
+  auto slot = [&](NodeId id) { return NodeSlot{&slots[id - base], id}; };
+  // Each planned child's subtree takes the ids after the one before it.
+  std::vector<NodeId> firsts(p.children.size());
+  NodeId next = first;
+  for (size_t c = 0; c < p.children.size(); ++c) {
+    firsts[c] = next;
+    if (p.children[c].plan) next += p.children[c].plan->nodes;
+  }
+  std::vector<Placed> children(p.children.size());
+  auto one = [&](size_t c) {
+    const Plan::Child& ch = p.children[c];
+    Placed q = ch.plan ? emit(*ch.plan, firsts[c], slots, base) : ch.made;
+    q.place = compose(p.to_frame, q.place);
+    children[c] = std::move(q);
+  };
+  if (p.nodes >= kParallelNodes)
+    tbb::parallel_for(size_t{0}, p.children.size(), one);
+  else
+    for (size_t c = 0; c < p.children.size(); ++c) one(c);
+
+  std::vector<FaceItem> faces;
+  faces.reserve(p.faces.size());
+  for (uint32_t id : p.faces) faces.push_back(items_.make_face(id));
   std::vector<PlacedFace> placed_faces;
-  for (const FaceItem& f : faces) placed_faces.push_back({&f, to_frame});
+  placed_faces.reserve(faces.size());
+  for (const FaceItem& f : faces) placed_faces.push_back({&f, p.to_frame});
+  Vec3 pad = padding(p.all, p.has_faces), face_pad = padding(p.face_box, true);
+  NodeId self = first + p.nodes - 1;
   Part part;
   if (children.empty()) {
-    part = builder_.face_array(placed_faces, all.lo - pad, all.hi + pad);
+    part = builder_.face_array(placed_faces, p.all.lo - pad, p.all.hi + pad, slot(self));
   } else {
     if (faces.size() == 1) {
-      Part p = builder_.add_face(std::move(faces[0]));
-      children.push_back({p, to_frame});
+      Part f = builder_.add_face(std::move(faces[0]), slot(next));
+      children.push_back({f, p.to_frame});
     } else if (faces.size() > 1) {
       // The array is built in the node's axes, as the group is.
-      Part fa = builder_.face_array(placed_faces, face_box.lo - pad, face_box.hi + pad);
+      Part fa = builder_.face_array(placed_faces, p.face_box.lo - face_pad,
+                                    p.face_box.hi + face_pad, slot(next));
       children.push_back({fa, Affine::identity()});
     }
-    part = builder_.group(children, all.lo - pad, all.hi + pad);
+    part = builder_.group(children, p.all.lo - pad, p.all.hi + pad, slot(self));
   }
   // The node was built in its axes; its definition frame is the items'.
-  part.def_to_node = compose(part.def_to_node, to_frame);
+  part.def_to_node = compose(part.def_to_node, p.to_frame);
   return {part, Affine::identity()};
+}
+
+Placed Builder::build(std::vector<uint32_t> ids) {
+  if (ids.size() == 1) return items_.make(ids[0]);
+  std::unique_ptr<Plan> p = plan(std::move(ids), 0);
+  make_items(*p);  // on this thread, in order: a make() may add nodes of its own
+  NodeId base = builder_.next_id();
+  std::vector<Node> slots(p->nodes);
+  Placed out = emit(*p, base, slots, base);
+  p.reset();
+  builder_.add_nodes(std::move(slots));
+  return out;
 }
 
 }  // namespace
@@ -272,7 +388,7 @@ Placed build_hierarchy(GraphBuilder& builder, HierarchyItems& items, const Hiera
     items.points(i, &pts);
     for (Vec3 p : pts) magnitude = std::max(magnitude, max_component(abs(p)));
   }
-  return Builder(builder, items, o, 2 * rounding_reach(magnitude)).build(std::move(ids), 0);
+  return Builder(builder, items, o, 2 * rounding_reach(magnitude)).build(std::move(ids));
 }
 
 double expected_box_tests(NodeSource& nodes, const Edge& root, double region_area) {

@@ -17,16 +17,23 @@ namespace boxwood {
 
 struct HierarchyOptions {
   int branching = 8;     // children of an interior node, 2..64 (8 measured best: BENCHMARKS.md)
-  int leaf = 16;         // at most this many items go directly under one node (a face array), 1..64
+  int leaf = 32;         // at most this many items go directly under one node (a face array), 1..64
   bool oriented = true;  // principal-axis boxes; false: axis-aligned in the mesh's frame
   int bins = 16;         // candidate split planes per axis
+  // A cluster of at most `leaf` items is a leaf, not split again into smaller
+  // ones (a mesh's leaves then hold 22 faces on average instead of 7 at leaf
+  // 16: docs/BENCHMARKS.md). Patch sets keep the measured hierarchy of before.
+  bool full_leaves = true;
 };
 
 // Checks the ranges above; throws std::invalid_argument.
 void check_options(const HierarchyOptions& o);
 
 // What the hierarchy is built over. Items are made only when their parent is
-// assembled, so a large mesh never holds a Part per triangle at once. An item
+// assembled, so a large mesh never holds a Part per triangle at once. The
+// build is parallel: points, is_face and make_face are called from several
+// threads at once (for different items); make is called on the calling
+// thread, in a fixed order, and may add nodes of its own. An item
 // may be a flat face: the faces a node would take as children go into one
 // face array instead (core/face_array.h), with no node of their own.
 class HierarchyItems {

@@ -1,5 +1,6 @@
 #include "scenes/mesh_build.h"
 
+#include <atomic>
 #include <cstring>
 #include <map>
 #include <optional>
@@ -142,6 +143,9 @@ class MeshItems final : public HierarchyItems {
  public:
   MeshItems(GraphBuilder& b, const FaceTable& c, const std::string& origin, MeshStats* st)
       : builder_(b), faces_(c), origin_(origin), st_(st) {}
+  ~MeshItems() override { st_->terminals += terminals_; }
+  MeshItems(const MeshItems&) = delete;
+  MeshItems& operator=(const MeshItems&) = delete;
 
   void add_face(uint32_t c) { items_.push_back(c); }
   void add_placed(const Placed& p) {
@@ -164,7 +168,7 @@ class MeshItems final : public HierarchyItems {
   bool is_face(size_t i) const override { return !(items_[i] & kPlaced); }
   FaceItem make_face(size_t i) override {
     uint32_t it = items_[i];
-    std::vector<Vec3> pts;
+    thread_local std::vector<Vec3> pts;  // made on several threads, one face per call
     points(i, &pts);
     FaceItem f;
     try {
@@ -173,7 +177,7 @@ class MeshItems final : public HierarchyItems {
       throw MeshError(origin_ + ": a face cannot be built: " + e.what());
     }
     shade_by_file_normals(it, f);
-    st_->terminals++;
+    terminals_++;  // faces are made on several threads at once
     return f;
   }
 
@@ -182,6 +186,7 @@ class MeshItems final : public HierarchyItems {
   // normal plane, core/terminal.h); their mean is the face's Node::normal, for
   // summaries. Both are in the face's frame, on the side of its geometric normal.
   void shade_by_file_normals(uint32_t face, FaceItem& f) {
+    if (faces_.normals[faces_.begin[face]] == kNoIndex) return;  // (before the inverse)
     auto to_node = f.def_to_node.inverse();  // normals map by its transpose
     if (!to_node) return;
     std::vector<Vec3> corners, normals;
@@ -210,6 +215,7 @@ class MeshItems final : public HierarchyItems {
   const FaceTable& faces_;
   const std::string& origin_;
   MeshStats* st_;
+  std::atomic<uint64_t> terminals_{0};
   std::vector<uint32_t> items_;
   std::vector<Placed> placed_;
 };

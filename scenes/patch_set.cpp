@@ -34,6 +34,7 @@ Part add_patch_set(GraphBuilder& builder, std::span<const BezierPatch> patches, 
   HierarchyOptions o;
   o.branching = 8;  // a few groups of a few patches (measured: docs/ARCHITECTURE.md)
   o.leaf = 4;
+  o.full_leaves = false;
   Placed root = build_hierarchy(builder, items, o);
   // The part in the patches' own frame: the root's placement folded into it.
   Part p = root.part;

@@ -21,6 +21,11 @@ class ByteWriter {
     std::memcpy(&bits, &v, sizeof bits);
     fixed(bits, 8);
   }
+  void f32(float v) {
+    uint32_t bits;
+    std::memcpy(&bits, &v, sizeof bits);
+    fixed(bits, 4);
+  }
   void varint(uint64_t v) {
     while (v >= 0x80) {
       u8(static_cast<uint8_t>(v | 0x80));
@@ -45,6 +50,7 @@ class ByteCounter {
   void u32(uint32_t) { n_ += 4; }
   void u64(uint64_t) { n_ += 8; }
   void f64(double) { n_ += 8; }
+  void f32(float) { n_ += 4; }
   void varint(uint64_t v) {
     do {
       ++n_;
@@ -69,6 +75,12 @@ class ByteReader {
   double f64() {
     uint64_t bits = fixed(8);
     double v;
+    std::memcpy(&v, &bits, sizeof v);
+    return v;
+  }
+  float f32() {
+    uint32_t bits = static_cast<uint32_t>(fixed(4));
+    float v;
     std::memcpy(&v, &bits, sizeof v);
     return v;
   }

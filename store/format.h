@@ -13,7 +13,9 @@ namespace boxwood {
 //    face); an edge's map may be the identity, written as nothing.
 // 5: VDB grids as blocks (a level-1 node's leaves in one terminal, walked by
 //    a DDA) and the effects' volume step and cutoff.
-constexpr int kStoreFormatVersion = 5;
+// 6: a face array's faces in single precision (their maps, rectangles and
+//    bounds are floats in memory: core/face_array.h), written as f32.
+constexpr int kStoreFormatVersion = 6;
 constexpr const char* kStoreFormatName = "boxwood-store";
 constexpr uint32_t kStoreApplicationId = 0x426F7877;  // "Boxw"
 constexpr uint32_t kClusterMagic = 0x4C435842;        // "BXCL" little-endian

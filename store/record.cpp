@@ -15,7 +15,7 @@ namespace {
 // a reason to allocate.
 constexpr size_t kMinEdgeBytes = 1 + 1 + 3 * 8 + 7 * 8;
 constexpr size_t kHalfPlaneBytes = 3 * 8;
-constexpr size_t kMinFaceBytes = 12 * 8 + 2 * 8 + 1 + 1 + 1;
+constexpr size_t kMinFaceBytes = 12 * 4 + 2 * 4 + 1 + 1 + 1;
 
 // How an edge's map is written (its flags byte).
 enum MapCode : uint8_t { kMapGeneral = 0, kMapTranslation = 1, kMapIdentity = 2 };
@@ -96,12 +96,18 @@ template <class Out>
 void put_faces(Out& out, const FaceArray& fa) {
   out.varint(fa.size());
   for (size_t i = 0; i < fa.size(); ++i) {
+    // A face's numbers are floats (core/face_array.h): written as they are.
     Face f = fa[i];
     for (const auto& row : f.to_face.m)
-      for (double v : row) out.f64(v);
-    out.f64(f.hu);
-    out.f64(f.hv);
-    put_half_planes(out, f.bounds);
+      for (double v : row) out.f32(static_cast<float>(v));
+    out.f32(static_cast<float>(f.hu));
+    out.f32(static_cast<float>(f.hv));
+    out.varint(f.bounds.size());
+    for (const HalfPlane& h : f.bounds) {
+      out.f32(static_cast<float>(h.a));
+      out.f32(static_cast<float>(h.b));
+      out.f32(static_cast<float>(h.c));
+    }
     out.varint(f.material);
     bool plain_normal = f.normal.x == 0 && f.normal.y == 0 && f.normal.z == 1 &&
                         !std::signbit(f.normal.x) && !std::signbit(f.normal.y);
@@ -170,10 +176,15 @@ void get_faces(ByteReader& in, FaceArray* out) {
   for (size_t i = 0; i < n; ++i) {
     Face f;
     for (auto& row : f.to_face.m)
-      for (double& v : row) v = in.f64();
-    f.hu = in.f64();
-    f.hv = in.f64();
-    get_half_planes(in, &f.bounds);
+      for (double& v : row) v = in.f32();
+    f.hu = in.f32();
+    f.hv = in.f32();
+    f.bounds.resize(get_count(in, 3 * 4, "half-plane"));
+    for (HalfPlane& h : f.bounds) {
+      h.a = in.f32();
+      h.b = in.f32();
+      h.c = in.f32();
+    }
     f.material = get_u32_varint(in, "a material index");
     uint8_t flags = in.u8();
     if (flags > (kFaceNormal | kFacePlane)) in.fail("unknown face flags");

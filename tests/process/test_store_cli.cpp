@@ -142,7 +142,10 @@ TEST_F(BrokenStore, AnotherFormatVersion) {
   expect_one_line_error(test::run_boxwood({"info", v1}, d_), "format version 1");
   std::string v3 = copy("v3.db");  // before face arrays
   sql(v3, "UPDATE meta SET value = '3' WHERE key = 'format_version'");
-  expect_one_line_error(render(v3), "format version 3, but this build reads version 5");
+  expect_one_line_error(render(v3), "format version 3, but this build reads version 6");
+  std::string v5 = copy("v5.db");  // before faces in single precision
+  sql(v5, "UPDATE meta SET value = '5' WHERE key = 'format_version'");
+  expect_one_line_error(render(v5), "format version 5, but this build reads version 6");
 }
 
 TEST_F(BrokenStore, NotSqliteAtAll) {

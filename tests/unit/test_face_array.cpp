@@ -62,23 +62,47 @@ struct Faces {
     }
   }
 
-  // The faces as polygon nodes under a group with the array's box, and as one
-  // face array: both at the root, so face i has the same path in each.
-  Scene as_group() {
-    std::vector<Placed> children;
-    for (const FaceItem& f : items) children.push_back({kit.builder.add_face(f), {}});
-    return kit.scene(kit.builder.group(children, lo, hi));
-  }
+  // The faces as one face array, and as polygon nodes under a group with the
+  // array's frame and box, each placed by its face's map as the array holds
+  // it (its numbers rounded to floats and the face widened: core/face_array.h),
+  // so the group is made of the very faces the array holds: both at the root,
+  // so face i has the same path in each.
   Scene as_array() {
     std::vector<PlacedFace> placed;
     for (const FaceItem& f : items) placed.push_back({&f, {}});
     return kit.scene(kit.builder.face_array(placed, lo, hi));
   }
+  Scene as_group(const Scene& array) {
+    const Node& a = kit.graph->node(array.root.child);
+    FaceArray fa = a.faces;
+    Node g;
+    g.kind = NodeKind::Interior;
+    g.half = a.half;
+    g.summary = a.summary;
+    for (size_t i = 0; i < fa.size(); ++i) {
+      Face f = fa[i];
+      Node t;
+      t.kind = NodeKind::Terminal;
+      t.terminal = f.has_plane ? TerminalKind::NormalPlane : TerminalKind::Box;
+      t.half = {f.hu, f.hv, 0};
+      t.normal = f.normal;
+      t.material = f.material;
+      t.bounds = f.bounds;
+      if (f.has_plane) t.params.assign(f.plane.begin(), f.plane.end());
+      Summary sum = t.summary;
+      NodeId id = kit.graph->add(std::move(t));
+      g.children.push_back({f.to_face, id, {f.hu, f.hv, 0}, sum});
+    }
+    Scene s = array;
+    s.root.child = kit.graph->add(std::move(g));
+    s.counts = count_nodes(*kit.graph, s.root.child);
+    return s;
+  }
 };
 
 TEST(FaceArray, MeetsRaysAsTheSameFacesUnderAGroupDo) {
   Faces faces(3, 40);
-  Scene group = faces.as_group(), array = faces.as_array();
+  Scene array = faces.as_array(), group = faces.as_group(array);
   ASSERT_EQ(array.counts.terminal_stored, 40u);
   ASSERT_EQ(array.counts.stored, 1u);
   TraceCounters ca, cb;
@@ -184,15 +208,35 @@ TEST(FaceArray, FacesComeBackAsTheyWentIn) {
   ASSERT_EQ(n->terminal, TerminalKind::FaceArray);
   ASSERT_EQ(n->faces.size(), 9u);
   EXPECT_EQ(check_terminal(*n), "");
+  // The builder's faces: the polygons widened by face_reach, then rounded.
+  const double w = face_reach(n->half);
   for (size_t i = 0; i < 9; ++i) {
     Face f = n->faces[i];
     const Node& src = faces.items[i].node;
-    EXPECT_TRUE(same_bits(f.hu, src.half.x) && same_bits(f.hv, src.half.y));
-    ASSERT_EQ(f.bounds.size(), src.bounds.size());
-    for (size_t j = 0; j < f.bounds.size(); ++j)
-      EXPECT_TRUE(same_bits(f.bounds[j].c, src.bounds[j].c));
+    EXPECT_TRUE(same_bits(f.hu, double(float(src.half.x + w))));
+    EXPECT_TRUE(same_bits(f.hv, double(float(src.half.y + w))));
+    EXPECT_LE(f.bounds.size(), src.bounds.size());  // a bound within w of a side goes
     EXPECT_EQ(f.has_plane, src.terminal == TerminalKind::NormalPlane);
     EXPECT_TRUE(same_bits(f.normal, src.normal));
+    EXPECT_EQ(f.material, src.material);
+  }
+  // Pushed faces come back with their numbers rounded to floats, the rest as
+  // they were.
+  FaceArray fa;
+  for (size_t i = 0; i < 9; ++i) {
+    Face in = n->faces[i];
+    in.to_face.m[0][3] += 1e-9;  // not a float
+    in.material = static_cast<uint32_t>(i % 3);
+    fa.push_back(in);
+    Face out = fa[i];
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 4; ++c)
+        EXPECT_TRUE(same_bits(out.to_face.m[r][c], double(float(in.to_face.m[r][c]))));
+    ASSERT_EQ(out.bounds.size(), in.bounds.size());
+    for (size_t j = 0; j < in.bounds.size(); ++j)
+      EXPECT_TRUE(same_bits(out.bounds[j].c, double(float(in.bounds[j].c))));
+    EXPECT_EQ(out.material, in.material);
+    EXPECT_TRUE(same_bits(out.normal, in.normal));
   }
   Node bad = *n;
   Face f = bad.faces[0];

@@ -8,7 +8,10 @@
 #include "core/reference.h"
 #include "core/trace.h"
 #include "scenes/auto_hierarchy.h"
+#include "store/record.h"
 #include "tests/mesh_support.h"
+
+#include <tbb/task_arena.h>
 
 namespace boxwood {
 namespace {
@@ -50,7 +53,11 @@ TEST(MeshHierarchy, NearestHitsAgreeWithBruteForceOverAllTriangles) {
       ++same;
     else if (t_ok && test::close_rel(ref.hit_t(h.surface, r, 0, kInfinity), b.t, 1e-9))
       ++ties;
-    if (h.found() == (mt < kInfinity) && (!h.found() || test::close_rel(h.t, mt, 1e-9))) ++geometry;
+    // Faces are held in single precision (core/face_array.h): their t is the
+    // exact triangle's to about a float's precision of the face's place, over
+    // the cosine of the ray's angle with it.
+    double tol = h.found() ? 1e-5 / std::max(std::fabs(dot(r.d, h.geom_normal)), 1e-3) : 0;
+    if (h.found() == (mt < kInfinity) && (!h.found() || test::close_rel(h.t, mt, tol))) ++geometry;
   }
   EXPECT_GT(hits, rays / 4);  // the test means something
   EXPECT_GE(same + ties, rays * 9999 / 10000) << same << " same, " << ties << " ties";
@@ -191,8 +198,38 @@ TEST(MeshHierarchy, PathologicalSizesStillGiveAShallowHierarchy) {
     double z = std::pow(1.005, i);
     Hit h = t.nearest(RayType::Primary, {{z * 1.002, z * 0.002, z}, {0, 0, -1}}, 0, kInfinity, {});
     ASSERT_TRUE(h.found()) << i;
-    EXPECT_NEAR(h.t, z, z * 1e-12);
+    EXPECT_NEAR(h.t, z, z * 1e-6);  // faces in single precision
   }
+}
+
+// The build is parallel (plan and emit over subtrees, oneTBB), yet its graph
+// does not depend on the thread count or the schedule: node for node, the
+// same ids, maps, boxes and faces, as the store would encode them.
+TEST(MeshHierarchy, TheSameGraphWhateverTheThreadCount) {
+  TriMesh m = soup_and_sphere();
+  TriMesh big = test::icosphere(5, 0.05, 4);
+  uint32_t base = static_cast<uint32_t>(m.v.size());
+  for (Vec3 p : big.v) m.v.push_back(p * 0.3 + Vec3{-0.5, 0.5, 0});
+  for (auto f : big.f) m.f.push_back({f[0] + base, f[1] + base, f[2] + base});
+  write_file("threads.obj", test::obj_text(m));
+  std::vector<std::string> graphs;
+  for (int threads : {1, 2, 8, 2}) {
+    tbb::task_arena arena(threads);
+    Scene s;
+    arena.execute([&] { s = mesh_scene(R"("file": "threads.obj")"); });
+    ByteWriter out;
+    encode_edge(s.root, out);
+    std::vector<NodeId> stack{s.root.child};
+    while (!stack.empty()) {
+      NodePtr n = s.nodes->get(stack.back());
+      stack.pop_back();
+      encode_node(*n, out);
+      for (const Edge& e : n->children) stack.push_back(e.child);
+    }
+    graphs.push_back(out.take());
+  }
+  ASSERT_GT(graphs[0].size(), 22000u * 80);  // every face is in it
+  for (size_t i = 1; i < graphs.size(); ++i) EXPECT_TRUE(graphs[i] == graphs[0]) << i;
 }
 
 }  // namespace

@@ -218,7 +218,7 @@ TEST(MeshObj, LargeFileIsReadWhole) {
     Hit h = t.nearest(RayType::Primary, r, 0, kInfinity, {});
     ASSERT_EQ(h.found(), best < kInfinity) << i;
     if (h.found()) {
-      EXPECT_NEAR(h.t, best, 1e-9 * best);
+      EXPECT_NEAR(h.t, best, 1e-6 * best);  // faces in single precision (core/face_array.h)
     }
     hits += h.found();
   }
@@ -326,7 +326,7 @@ TEST(MeshGltf, NodeTreeAndInstancingMapOntoTheGraph) {
   EXPECT_EQ(s.counts.terminal_instanced, 100u);  // and drawn twice
   Hit up = shoot(s, {3.2, 0.2, 20}, {0, 0, -1});
   ASSERT_TRUE(up.found());
-  EXPECT_NEAR(up.t, 10, 1e-9);
+  EXPECT_NEAR(up.t, 10, 1e-6);  // faces in single precision (core/face_array.h)
   // The turned copy: (x, y) ↦ (100 − y, x).
   EXPECT_TRUE(shoot(s, {100 - 0.2, 3.2, 5}, {0, 0, -1}).found());
   EXPECT_FALSE(shoot(s, {100 + 0.2, 3.2, 5}, {0, 0, -1}).found());
@@ -334,7 +334,7 @@ TEST(MeshGltf, NodeTreeAndInstancingMapOntoTheGraph) {
   write_file("strip.glb", g.glb(kTwoInstances));
   Scene b = mesh_scene(R"("file": "strip.glb")");
   EXPECT_EQ(b.counts.terminal_instanced, 100u);
-  EXPECT_NEAR(shoot(b, {3.2, 0.2, 20}, {0, 0, -1}).t, 10, 1e-9);
+  EXPECT_NEAR(shoot(b, {3.2, 0.2, 20}, {0, 0, -1}).t, 10, 1e-6);
 }
 
 // Two glTF meshes with the same triangles, and two nodes with the same
@@ -359,8 +359,8 @@ TEST(MeshGltf, RepeatedMeshesAndSubtreesAreStoredOnce) {
   for (Vec3 o : {Vec3{3.5, 0.5, 20}, Vec3{3.5, 2.5, 20}}) {
     Hit a = shoot(s, o, {0, 0, -1}), b = shoot(apart, o, {0, 0, -1});
     ASSERT_TRUE(a.found() && b.found());
-    EXPECT_NEAR(a.t, 10, 1e-9);
-    EXPECT_NEAR(b.t, 10, 1e-9);
+    EXPECT_NEAR(a.t, 10, 1e-6);  // faces in single precision (core/face_array.h)
+    EXPECT_NEAR(b.t, 10, 1e-6);
   }
 }
 

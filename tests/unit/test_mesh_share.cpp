@@ -92,7 +92,9 @@ TEST(MeshShare, ManyTurnedAndMovedCopiesInOneObjAreStoredOnce) {
     ASSERT_EQ(ha.found(), hb.found()) << i;
     if (!ha.found()) continue;
     ++hits;
-    EXPECT_NEAR(ha.t, hb.t, 1e-9 * ha.t);
+    // Faces in single precision, in frames of their own (core/face_array.h):
+    // the same to a float's precision, over the cosine of the ray's angle.
+    EXPECT_NEAR(ha.t, hb.t, 1e-6 * ha.t / std::max(std::fabs(dot(r.d, ha.geom_normal)), 1e-3));
     EXPECT_NEAR(dot(ha.geom_normal, hb.geom_normal), 1, 1e-9);
   }
   EXPECT_GT(hits, 2900);

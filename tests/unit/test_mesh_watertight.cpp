@@ -54,6 +54,7 @@ Aim aim_at_edges(const TriMesh& m, const Affine& to_world, const std::string& fi
   Vec3 lo, hi;
   scene_bounds(s, &lo, &hi);
   double reach = distance > 0 ? distance : 2 * length(hi - lo);
+  const double size = length(hi - lo);
   Aim out;
   Affine normal_map = *to_world.inverse();  // normals go by the inverse transpose
   for (const auto& [target, normals] : targets) {
@@ -77,7 +78,10 @@ Aim aim_at_edges(const TriMesh& m, const Affine& to_world, const std::string& fi
     Ray r{p - d * reach, d};
     ++out.rays;
     Hit h = tracer.nearest(RayType::Primary, r, 0, kInfinity, {});
-    double slack = 1e-9 * (reach + max_component(abs(p)));
+    // Faces are held in single precision in their leaf's frame, widened by a
+    // millionth of its size (core/face_array.h): a hit's t is the exact one to
+    // that much of the mesh's size, besides the double rounding of before.
+    double slack = 1e-9 * (reach + max_component(abs(p))) + 1e-5 * size;
     if (!h.found())
       ++out.missed;
     else if (h.t < reach - slack)
