@@ -15,10 +15,11 @@ jobs=${JOBS:-2}
 # -O1 -g1: what the sanitizers' own documentation advises, with line tables for
 # their reports; it halves the compile time of -O2 -g, which was most of the
 # address pass (20 of 27 minutes on 2 cores). The bench programs are not built:
-# no test runs them.
+# no test runs them. _GLIBCXX_ASSERTIONS bounds-checks the standard containers'
+# operator[], front() and back(), which ASan misses inside a vector's capacity.
 configure() {  # DIR SANITIZERS
   cmake -S . -B "$1" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" -DBOXWOOD_SANITIZE="$2" \
+    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -D_GLIBCXX_ASSERTIONS" -DBOXWOOD_SANITIZE="$2" \
     -DBOXWOOD_BENCH_PROGRAMS=OFF >/dev/null
   ninja -C "$1" -j"$jobs"
 }
