@@ -2,6 +2,8 @@
 
 #include <cassert>
 
+#include "core/access_trace.h"
+
 namespace boxwood {
 
 KeptExpansions::KeptExpansions(size_t slots) : slots_(slots), next_(slots / 2) {
@@ -15,6 +17,7 @@ void KeptExpansions::flush() {
 
 void KeptExpansions::begin(NodeSource& nodes) {
   released_.clear();
+  noting_ = access_tracing();
   if (source_ != &nodes) {
     flush();
     source_ = &nodes;

@@ -36,7 +36,7 @@ class KeptExpansions {
     for (size_t way = 0; way < 2; ++way) {
       Slot& s = slots_[2 * set + way];
       if (s.node && s.key == key) {
-        source_->note_reuse(key, *s.node);
+        if (noting_) source_->note_reuse(key, *s.node);
         reuses_++;
         next_[set] = static_cast<uint8_t>(1 - way);  // the other is the older
         return s.node.get();
@@ -68,7 +68,12 @@ class KeptExpansions {
   std::vector<uint8_t> next_;      // per set, the way keep() fills next (the older one)
   std::vector<NodePtr> released_;  // displaced since begin(): freed at the next
   NodeSource* source_ = nullptr;   // whose expansions the slots hold
-  uint64_t reuses_ = 0;            // accesses served here, not yet added to source_'s hits
+  // Whether this thread traces accesses, as of begin(): note_reuse() only
+  // records the trace, and asking it (a virtual call and a thread-local
+  // look-up) at every kept record a patch search steps through was ~5 % of
+  // the teapot's render. A thread's tracing changes only between tiles.
+  bool noting_ = false;
+  uint64_t reuses_ = 0;  // accesses served here, not yet added to source_'s hits
 };
 
 }  // namespace boxwood

@@ -94,12 +94,64 @@ Newton newton(const BezierPatch& surface, const FlatPiece& piece, double u, doub
   }
 }
 
+// Four control points across the ray become those of the same cubic over
+// [a, b] ⊂ [0, 1] (de Casteljau at a, keeping the right part, then at where b
+// falls in it, keeping the left).
+void segment(Flat2 c[4], double a, double b) {
+  auto lerp = [](Flat2 p, Flat2 q, double t) { return p + (q - p) * t; };
+  if (a > 0) {
+    Flat2 ab = lerp(c[0], c[1], a), bc = lerp(c[1], c[2], a), cd = lerp(c[2], c[3], a);
+    Flat2 abc = lerp(ab, bc, a), bcd = lerp(bc, cd, a);
+    c[0] = lerp(abc, bcd, a), c[1] = bcd, c[2] = cd;
+  }
+  double t = a < 1 ? (b - a) / (1 - a) : 1;
+  if (t < 1) {
+    Flat2 ab = lerp(c[0], c[1], t), bc = lerp(c[1], c[2], t), cd = lerp(c[2], c[3], t);
+    Flat2 abc = lerp(ab, bc, t), bcd = lerp(bc, cd, t);
+    c[1] = ab, c[2] = abc, c[3] = lerp(abc, bcd, t);
+  }
+}
+
+// No point of the surface over the piece's square comes within `precision`
+// of the ray, so Newton can find no hit from any start: the control points
+// of that part of the surface, across the ray (cut from the surface's by de
+// Casteljau there: the projection is affine), all lie beyond that on one
+// side, and the part is in their convex hull. The margin covers the rounding
+// and the hair of overlap Newton allows past the square.
+bool misses_hull(const BezierPatch& surface, const FlatPiece& piece, const Across& x,
+                 double precision) {
+  Flat2 g[4][4];
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) g[i][j] = x.point(surface.at(i, j));
+  if (piece.w < 1) {  // the piece's square: its u range, then its v range
+    for (int j = 0; j < 4; ++j) {
+      Flat2 c[4] = {g[0][j], g[1][j], g[2][j], g[3][j]};
+      segment(c, piece.u0, piece.u0 + piece.w);
+      for (int i = 0; i < 4; ++i) g[i][j] = c[i];
+    }
+    for (auto& row : g) segment(row, piece.v0, piece.v0 + piece.w);
+  }
+  Flat2 lo{kInfinity, kInfinity}, hi{-kInfinity, -kInfinity};
+  for (const auto& row : g)
+    for (const Flat2& p : row) {
+      lo = {std::min(lo.x, p.x), std::min(lo.y, p.y)};
+      hi = {std::max(hi.x, p.x), std::max(hi.y, p.y)};
+    }
+  double size = std::max(hi.x - lo.x, hi.y - lo.y);
+  double magnitude = std::max({-lo.x, hi.x, -lo.y, hi.y});
+  double margin = precision + 1e-6 * size + 1e-12 * magnitude;
+  return lo.x > margin || hi.x < -margin || lo.y > margin || hi.y < -margin;
+}
+
 }  // namespace
 
 bool intersect_surface(const BezierPatch& surface, const FlatPiece& piece, double u, double v,
                        const Ray& r, double tmin, double tmax, double precision, PieceHit* hit) {
   Across x(r);
   if (!(std::fabs(r.d[x.k]) > 0)) return false;
+  // Most grazing rays near a silhouette pass the surface by: decided by the
+  // hull without a Newton step (about 15 evaluations each, retries included).
+  if (misses_hull(surface, piece, x, precision)) return false;
   // From the flat piece's hit; where the surface curls (a rim), Newton may
   // go from there to the ray's other crossing, outside the piece: then from
   // the piece's centre and the centres of its quarters. The first that lands

@@ -414,6 +414,46 @@ TEST(Patches, FlatPiecesReproduceTheSurface) {
       aimed, grazing, nearer, worst_off_surface, worst_angle);
 }
 
+// intersect_surface first rules out rays whose distance from the piece's part
+// of the surface is certain from the control points alone (patch_piece.cpp):
+// rays tangent to the surface at a point of the piece's square, and rays
+// passing just beside one, must still be found by Newton started there.
+TEST(Patches, GrazingRaysThroughThePieceAreNeverRuledOut) {
+  auto patches = parse_bpt(kTeapotBpt, "teapot");
+  int tried = 0;
+  for (const BezierPatch& whole : patches)
+    for (int q = 0; q < 4; ++q) {
+      double u0 = 0.5 * (q / 2), v0 = 0.5 * (q % 2), w = 0.5;
+      FlatPiece piece{evaluate(whole, u0, v0),
+                      evaluate(whole, u0 + w, v0),
+                      evaluate(whole, u0, v0 + w),
+                      evaluate(whole, u0 + w, v0 + w),
+                      bilinear_deviation(quarter(whole, q)),
+                      u0,
+                      v0,
+                      w};
+      for (double a : {0.0, 0.3, 0.7, 1.0})
+        for (double b : {0.0, 0.5, 1.0}) {
+          SurfacePoint s = evaluate_derivatives(whole, u0 + w * a, v0 + w * b);
+          if (!(length(s.du) > 1e-9)) continue;  // a collapsed edge
+          Vec3 n = patch_normal(whole, u0 + w * a, v0 + w * b), t = normalize(s.du);
+          for (double lean : {0.0, 1e-3, 0.05}) {
+            Vec3 d = normalize(t + n * lean);
+            double precision = 1e-6;
+            // Through the point, and beside it by half the precision.
+            for (double off : {0.0, 0.5 * precision}) {
+              Ray r{s.p - d * 3 + cross(d, n) * off, d};
+              PieceHit h;
+              ++tried;
+              ASSERT_TRUE(intersect_surface(whole, piece, a, b, r, 0, kInfinity, precision, &h))
+                  << "quarter " << q << " at " << a << "," << b << " lean " << lean;
+            }
+          }
+        }
+    }
+  EXPECT_GT(tried, 2000);
+}
+
 TEST(Bpt, MalformedFilesNameTheLine) {
   auto error_of = [](const std::string& text) {
     try {
