@@ -7,3 +7,9 @@ add_library(boxwood_core
   vdb_fog.cpp)
 boxwood_target(boxwood_core)
 target_link_libraries(boxwood_core PUBLIC boxwood_base TBB::tbb Threads::Threads)
+# The library's own calls (the patch search's steps, the tracer's) bound
+# directly, and inlined within a file, not made through the PLT: nothing
+# interposes its symbols. Its square roots are instructions, with no call kept
+# for errno (which nothing reads): the same bits.
+target_compile_options(boxwood_core PRIVATE -fno-semantic-interposition -fno-math-errno)
+target_link_options(boxwood_core PRIVATE -Wl,-Bsymbolic-functions)

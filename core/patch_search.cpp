@@ -161,9 +161,10 @@ void PatchSearch::visit(Query& q, const Node& rec, const Ray& ray, uint64_t key,
   int n = 0;
   float t_enter[kPatchChildren];
   int pierced = pierce_children(view.boxes(), ray, q.r.tmin, q.tmax, t_enter);
+  q.counts.box_tests += kPatchChildren;
+  if (!pierced) return;
   for (int c = 0; c < kPatchChildren; ++c)
     if (pierced & (1 << c)) cand[n++] = {t_enter[c], c};
-  q.counts.box_tests += kPatchChildren;
   if (!q.any)  // front to back; equal entries keep the children's order
     for (int i = 1; i < n; ++i)
       for (int j = i; j > 0 && cand[j].t0 < cand[j - 1].t0; --j) std::swap(cand[j], cand[j - 1]);
