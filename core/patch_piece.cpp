@@ -116,8 +116,12 @@ void segment(Flat2 c[4], double a, double b) {
 // of the ray, so Newton can find no hit from any start: the control points
 // of that part of the surface, across the ray (cut from the surface's by de
 // Casteljau there: the projection is affine), all lie beyond that on one
-// side, and the part is in their convex hull. The margin covers the rounding
-// and the hair of overlap Newton allows past the square.
+// side of a line, and the part is in their convex hull. The lines tried: the
+// axes, and the piece's own u and v directions (a piece seen edge-on, as
+// grazing pieces are, is a thin sliver along one of them). A hit has
+// |g.x|, |g.y| ≤ precision, so |g·e| ≤ precision·(|e.x| + |e.y|) for any e;
+// the margin adds the rounding and the hair of overlap Newton allows past the
+// square.
 bool misses_hull(const BezierPatch& surface, const FlatPiece& piece, const Across& x,
                  double precision) {
   Flat2 g[4][4];
@@ -131,16 +135,28 @@ bool misses_hull(const BezierPatch& surface, const FlatPiece& piece, const Acros
     }
     for (auto& row : g) segment(row, piece.v0, piece.v0 + piece.w);
   }
-  Flat2 lo{kInfinity, kInfinity}, hi{-kInfinity, -kInfinity};
+  Flat2 along_u = g[3][0] - g[0][0] + (g[3][3] - g[0][3]);
+  Flat2 along_v = g[0][3] - g[0][0] + (g[3][3] - g[3][0]);
+  Flat2 axes[4] = {{1, 0}, {0, 1}, {-along_u.y, along_u.x}, {-along_v.y, along_v.x}};
+  double lo[4], hi[4], magnitude = 0;
+  for (int k = 0; k < 4; ++k) lo[k] = kInfinity, hi[k] = -kInfinity;
   for (const auto& row : g)
     for (const Flat2& p : row) {
-      lo = {std::min(lo.x, p.x), std::min(lo.y, p.y)};
-      hi = {std::max(hi.x, p.x), std::max(hi.y, p.y)};
+      magnitude = std::max({magnitude, std::fabs(p.x), std::fabs(p.y)});
+      for (int k = 0; k < 4; ++k) {
+        double s = dot2(p, axes[k]);
+        lo[k] = std::min(lo[k], s);
+        hi[k] = std::max(hi[k], s);
+      }
     }
-  double size = std::max(hi.x - lo.x, hi.y - lo.y);
-  double magnitude = std::max({-lo.x, hi.x, -lo.y, hi.y});
-  double margin = precision + 1e-6 * size + 1e-12 * magnitude;
-  return lo.x > margin || hi.x < -margin || lo.y > margin || hi.y < -margin;
+  double size = std::max(hi[0] - lo[0], hi[1] - lo[1]);
+  for (int k = 0; k < 4; ++k) {
+    double e = std::fabs(axes[k].x) + std::fabs(axes[k].y);
+    if (!(e > 0) || !std::isfinite(e)) continue;
+    double margin = e * (precision + 1e-6 * size + 1e-12 * magnitude);
+    if (lo[k] > margin || hi[k] < -margin) return true;
+  }
+  return false;
 }
 
 }  // namespace
