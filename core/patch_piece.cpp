@@ -94,22 +94,25 @@ Newton newton(const BezierPatch& surface, const FlatPiece& piece, double u, doub
   }
 }
 
-// Four control points across the ray become those of the same cubic over
-// [a, b] ⊂ [0, 1] (de Casteljau at a, keeping the right part, then at where b
-// falls in it, keeping the left).
+// De Casteljau at t on four control points across the ray: they become
+// those of the part over [0, t], or over [t, 1] when `right`.
+void cut(Flat2 c[4], double t, bool right) {
+  auto lerp = [t](Flat2 p, Flat2 q) { return p + (q - p) * t; };
+  Flat2 ab = lerp(c[0], c[1]), bc = lerp(c[1], c[2]), cd = lerp(c[2], c[3]);
+  Flat2 abc = lerp(ab, bc), bcd = lerp(bc, cd), mid = lerp(abc, bcd);
+  if (right) {
+    c[0] = mid, c[1] = bcd, c[2] = cd;
+  } else {
+    c[1] = ab, c[2] = abc, c[3] = mid;
+  }
+}
+
+// The same cubic over [a, b] ⊂ [0, 1]: cut at a, then at where b falls in
+// what is left.
 void segment(Flat2 c[4], double a, double b) {
-  auto lerp = [](Flat2 p, Flat2 q, double t) { return p + (q - p) * t; };
-  if (a > 0) {
-    Flat2 ab = lerp(c[0], c[1], a), bc = lerp(c[1], c[2], a), cd = lerp(c[2], c[3], a);
-    Flat2 abc = lerp(ab, bc, a), bcd = lerp(bc, cd, a);
-    c[0] = lerp(abc, bcd, a), c[1] = bcd, c[2] = cd;
-  }
+  if (a > 0) cut(c, a, true);
   double t = a < 1 ? (b - a) / (1 - a) : 1;
-  if (t < 1) {
-    Flat2 ab = lerp(c[0], c[1], t), bc = lerp(c[1], c[2], t), cd = lerp(c[2], c[3], t);
-    Flat2 abc = lerp(ab, bc, t), bcd = lerp(bc, cd, t);
-    c[1] = ab, c[2] = abc, c[3] = lerp(abc, bcd, t);
-  }
+  if (t < 1) cut(c, t, false);
 }
 
 // No point of the surface over the piece's square comes within `precision`
