@@ -187,7 +187,7 @@ class MeshItems final : public HierarchyItems {
   // summaries. Both are in the face's frame, on the side of its geometric normal.
   void shade_by_file_normals(uint32_t face, FaceItem& f) {
     if (faces_.normals[faces_.begin[face]] == kNoIndex) return;  // (before the inverse)
-    auto to_node = f.def_to_node.inverse();  // normals map by its transpose
+    auto to_node = f.def_to_node.inverse();                      // normals map by its transpose
     if (!to_node) return;
     std::vector<Vec3> corners, normals;
     Vec3 mean{0, 0, 0};
