@@ -8,7 +8,10 @@ namespace boxwood {
 int band_rows(int width, int height, uint64_t budget_bytes) {
   uint64_t row_bytes = static_cast<uint64_t>(width) * (3 * sizeof(float) + sizeof(float));
   uint64_t rows = budget_bytes / row_bytes / kTileSize * kTileSize;
-  return static_cast<int>(std::clamp<uint64_t>(rows, kTileSize, std::max(height, 1)));
+  // At least one row of tiles, at most the image (which may be shorter than a
+  // tile: not std::clamp, whose bounds must be ordered).
+  rows = std::max<uint64_t>(rows, kTileSize);
+  return static_cast<int>(std::min<uint64_t>(rows, static_cast<uint64_t>(std::max(height, 1))));
 }
 
 RenderResult render_in_bands(const Scene& scene, const View& view, const RenderSettings& s,
