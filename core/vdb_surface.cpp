@@ -19,23 +19,66 @@ using namespace vdb_block;
 // from the block's origin), the leaf count, the block's origin in index space,
 // the hull of its surface cells in block coordinates (lo, hi).
 constexpr size_t kAccuracy = 0, kOffset = 1, kLeafCount = 4, kOrigin = 5, kHull = 8;
-// Bytes: the slot table (per slot 0, or 1 + the leaf's record), then the
-// records. A record: the surface-cell mask (512 bits), the 9³ samples
-// (floats), the hull of the surface cells in the leaf's cells (lo, hi: 6
-// bytes) and the leaf's slot.
+// Bytes: the slot table (per slot 0, or 1 + the leaf's record), the byte
+// offset of each record (from the bytes' start), then the records. A record:
+// the surface-cell mask (512 bits), the hull of the surface cells in the
+// leaf's cells (lo, hi: 6 bytes), the leaf's slot, then only the samples that
+// are corners of surface cells — per row of samples along z, (x, y) of the 9²,
+// the stretch of z its surface cells touch, rows one after another; sample
+// (x, y, z) is samples[row[x·9 + y] + z]. A leaf's surface is a sheet through
+// it, so a record holds some 250 of its 729 samples: fewer fresh bytes to
+// clear and write per block (the walk reads the same floats).
 constexpr size_t kTableBytes = kVdbSlotCount * 2;
-constexpr size_t kMaskAt = 0, kSamplesAt = kVdbLeafCells / 8;
-constexpr size_t kHullAt = kSamplesAt + kVdbLeafValues * 4, kSlotAt = kHullAt + 6;
-constexpr size_t kRecordBytes = (kSlotAt + 2 + 7) / 8 * 8;
-constexpr size_t kRecordDoubles = kRecordBytes / 8;
+constexpr size_t kMaskAt = 0, kHullAt = kVdbLeafCells / 8, kSlotAt = kHullAt + 6;
+constexpr size_t kRowsAt = kSlotAt + 2, kRows = kVdbSamples * kVdbSamples;
+constexpr size_t kSamplesAt = (kRowsAt + 2 * kRows + 3) / 4 * 4;
+
+// Where records start: after the table and the offsets (whole doubles).
+size_t records_at(size_t leaves) {
+  return (kTableBytes + 4 * leaves + 7) / 8 * 8;
+}
+size_t record_bytes(size_t samples) {
+  return (kSamplesAt + 4 * samples + 7) / 8 * 8;
+}
+
+// The stretch [lo, hi] of z each row of samples needs (empty: lo > hi) for
+// the surface cells of `mask` (bit cell_index(x, y, z)), and how many samples
+// that is.
+struct Rows {
+  int8_t lo[kRows], hi[kRows];
+  size_t count = 0;
+};
+Rows rows_of(const std::array<uint64_t, 8>& mask) {
+  Rows r;
+  std::fill(std::begin(r.lo), std::end(r.lo), int8_t{kVdbSamples});
+  std::fill(std::begin(r.hi), std::end(r.hi), int8_t{-1});
+  for (int x = 0; x < kVdbLeafDim; ++x)
+    for (int y = 0; y < kVdbLeafDim; ++y) {
+      unsigned cells = mask[static_cast<size_t>(x)] >> (8 * y) & 0xFFu;  // bit z: cell (x, y, z)
+      if (!cells) continue;
+      auto lo = static_cast<int8_t>(std::countr_zero(cells));
+      auto hi = static_cast<int8_t>(32 - std::countl_zero(cells));  // the top cell's upper sample
+      for (int i = 0; i < 4; ++i) {
+        size_t row = static_cast<size_t>((x + (i >> 1)) * kVdbSamples + y + (i & 1));
+        r.lo[row] = std::min(r.lo[row], lo), r.hi[row] = std::max(r.hi[row], hi);
+      }
+    }
+  for (size_t row = 0; row < kRows; ++row)
+    if (r.lo[row] <= r.hi[row]) r.count += static_cast<size_t>(r.hi[row] - r.lo[row] + 1);
+  return r;
+}
 
 using Corners = std::array<double, 8>;  // index dx·4 + dy·2 + dz
 
-Corners corners(const unsigned char* samples, int x, int y, int z) {
+// Cell (x, y, z)'s corners from a record's rows and samples.
+Corners corners(const unsigned char* rows, const unsigned char* samples, int x, int y, int z) {
   Corners c;
-  for (int k = 0; k < 8; ++k)
-    c[static_cast<size_t>(k)] = static_cast<double>(
-        load<float>(samples + 4 * sample_index(x + (k >> 2), y + ((k >> 1) & 1), z + (k & 1))));
+  for (int k = 0; k < 4; ++k) {
+    int row = (x + (k >> 1)) * kVdbSamples + y + (k & 1);
+    auto at = samples + 4 * (load<int16_t>(rows + 2 * row) + z);
+    c[static_cast<size_t>(2 * k)] = static_cast<double>(load<float>(at));
+    c[static_cast<size_t>(2 * k + 1)] = static_cast<double>(load<float>(at + 4));
+  }
   return c;
 }
 
@@ -190,7 +233,9 @@ struct LeafView {
   bool surface(int cell) const {
     return load<uint64_t>(rec + kMaskAt + 8 * static_cast<size_t>(cell >> 6)) >> (cell & 63) & 1;
   }
-  const unsigned char* samples() const { return rec + kSamplesAt; }
+  Corners corners_of(int x, int y, int z) const {
+    return corners(rec + kRowsAt, rec + kSamplesAt, x, y, z);
+  }
   Vec3 hull_lo() const {
     return {static_cast<double>(sx * 8 + rec[kHullAt]),
             static_cast<double>(sy * 8 + rec[kHullAt + 1]),
@@ -203,8 +248,12 @@ struct LeafView {
   }
 };
 
+const unsigned char* record(const unsigned char* b, size_t leaf) {
+  return b + load<uint32_t>(b + kTableBytes + 4 * leaf);
+}
+
 LeafView leaf_view(const Node& n, size_t leaf) {
-  const unsigned char* rec = bytes(n) + kTableBytes + leaf * kRecordBytes;
+  const unsigned char* rec = record(bytes(n), leaf);
   int slot = load<uint16_t>(rec + kSlotAt);
   return {rec, slot / (kVdbBlockSlots * kVdbBlockSlots), slot / kVdbBlockSlots % kVdbBlockSlots,
           slot % kVdbBlockSlots};
@@ -228,7 +277,7 @@ CellAt cell_at(const Node& n, uint32_t part) {
   int cx = cell / 64, cy = cell / 8 % 8, cz = cell % 8;
   Vec3 o{static_cast<double>(l.sx * 8 + cx), static_cast<double>(l.sy * 8 + cy),
          static_cast<double>(l.sz * 8 + cz)};
-  return {l, cx, cy, cz, o, corners(l.samples(), cx, cy, cz)};
+  return {l, cx, cy, cz, o, l.corners_of(cx, cy, cz)};
 }
 
 Vec3 zero_hull_size(const Corners& c) {
@@ -248,6 +297,7 @@ Node make_voxel_block(std::array<int, 3> origin, Vec3 centre, Vec3 half, const S
     std::array<uint64_t, 8> mask{};
     int lo[3] = {8, 8, 8}, hi[3] = {0, 0, 0};
     int slot = 0;
+    size_t bytes = 0;  // its record's
   };
   std::vector<Surface> surface(count);
   size_t kept = 0;
@@ -288,14 +338,16 @@ Node make_voxel_block(std::array<int, 3> origin, Vec3 centre, Vec3 half, const S
         f.lo[2] = std::min(f.lo[2], std::countr_zero(cells));
         f.hi[2] = std::max(f.hi[2], 32 - std::countl_zero(cells));
       }
-    if (f.lo[0] <= f.hi[0]) ++kept;
+    if (f.lo[0] <= f.hi[0]) ++kept, f.bytes = record_bytes(rows_of(f.mask).count);
   }
-  // The header and the table, then a record per leaf with surface, each
-  // written in place.
-  const size_t front = kHeader + kTableBytes / 8;  // the header and the table
-  out.params.reserve(front + kept * kRecordDoubles);
+  // The header, the table and the offsets, then a record per leaf with
+  // surface, each written in place.
+  size_t total = records_at(kept);
+  for (const Surface& f : surface) total += f.bytes;
+  const size_t doubles = kHeader + total / 8;
+  out.params.reserve(doubles);
   prefault(out.params.data(), out.params.capacity() * sizeof(double));
-  out.params.assign(front + kept * kRecordDoubles, 0.0);
+  out.params.assign(doubles, 0.0);
   double* p = out.params.data();
   p[kAccuracy] = static_cast<double>(accuracy);
   for (int a = 0; a < 3; ++a) {
@@ -303,6 +355,7 @@ Node make_voxel_block(std::array<int, 3> origin, Vec3 centre, Vec3 half, const S
     p[kOrigin + static_cast<size_t>(a)] = origin[static_cast<size_t>(a)];
   }
   std::array<uint16_t, kVdbSlotCount> table{};
+  size_t at_byte = records_at(kept);
   kept = 0;
   Vec3 hull_lo{kVdbBlockDim, kVdbBlockDim, kVdbBlockDim}, hull_hi{0, 0, 0};
   for (size_t i = 0; i < count; ++i) {
@@ -310,11 +363,24 @@ Node make_voxel_block(std::array<int, 3> origin, Vec3 centre, Vec3 half, const S
     if (f.lo[0] > f.hi[0]) continue;  // no surface
     if (table[static_cast<size_t>(f.slot)] != 0)
       throw std::invalid_argument("two leaves in one slot of a voxel block");
-    unsigned char* rec = bytes(out) + kTableBytes + kept * kRecordBytes;
+    store<uint32_t>(bytes(out) + kTableBytes + 4 * kept, static_cast<uint32_t>(at_byte));
+    unsigned char* rec = bytes(out) + at_byte;
+    at_byte += f.bytes;
     table[static_cast<size_t>(f.slot)] = static_cast<uint16_t>(++kept);
     leaf(i, l);
     std::memcpy(rec + kMaskAt, f.mask.data(), 64);
-    std::memcpy(rec + kSamplesAt, l.values.data(), kVdbLeafValues * 4);
+    // Each row's stretch of samples, one after another.
+    Rows rows = rows_of(f.mask);
+    int next = 0;
+    for (size_t row = 0; row < kRows; ++row) {
+      if (rows.lo[row] > rows.hi[row]) continue;
+      store<int16_t>(rec + kRowsAt + 2 * row, static_cast<int16_t>(next - rows.lo[row]));
+      int n = rows.hi[row] - rows.lo[row] + 1;
+      std::memcpy(rec + kSamplesAt + 4 * static_cast<size_t>(next),
+                  &l.values[row * kVdbSamples + static_cast<size_t>(rows.lo[row])],
+                  4 * static_cast<size_t>(n));
+      next += n;
+    }
     for (int a = 0; a < 3; ++a)
       rec[kHullAt + static_cast<size_t>(a)] = static_cast<uint8_t>(f.lo[a]),
                     rec[kHullAt + 3 + static_cast<size_t>(a)] = static_cast<uint8_t>(f.hi[a]);
@@ -340,7 +406,7 @@ std::string check_voxel_block(const Node& n) {
   const double* p = n.params.data();
   double count = p[kLeafCount];
   if (!(count >= 0 && count <= kVdbSlotCount) || count != std::floor(count) ||
-      n.params.size() != kHeader + kTableBytes / 8 + static_cast<size_t>(count) * kRecordDoubles)
+      byte_size(n) < records_at(static_cast<size_t>(count)))
     return "a voxel block whose size does not match its leaf count";
   if (p[kAccuracy] != 0 && p[kAccuracy] != 1) return "a voxel block of an unknown accuracy";
   for (size_t a = 0; a < 3; ++a)
@@ -351,14 +417,34 @@ std::string check_voxel_block(const Node& n) {
     if (!std::isfinite(p[kOffset + a])) return "a voxel block whose offset is not finite";
   const unsigned char* b = bytes(n);
   auto leaves = static_cast<size_t>(count);
+  // Records follow one another from the offsets' end to the bytes' end.
+  size_t at = records_at(leaves);
   for (size_t i = 0; i < leaves; ++i) {
-    const unsigned char* rec = b + kTableBytes + i * kRecordBytes;
+    size_t off = load<uint32_t>(b + kTableBytes + 4 * i);
+    size_t end = i + 1 < leaves ? load<uint32_t>(b + kTableBytes + 4 * (i + 1)) : byte_size(n);
+    if (off != at || end < off + kSamplesAt || end > byte_size(n))
+      return "a voxel block whose records do not follow one another";
+    at = end;
+    const unsigned char* rec = b + off;
     uint16_t slot = load<uint16_t>(rec + kSlotAt);
     if (slot >= kVdbSlotCount || load<uint16_t>(b + 2 * size_t{slot}) != i + 1)
       return "a voxel block whose table and leaves disagree";
     for (int a = 0; a < 3; ++a)
       if (rec[kHullAt + a] >= rec[kHullAt + 3 + a] || rec[kHullAt + 3 + a] > kVdbLeafDim)
         return "a voxel block leaf with a bad hull";
+    // Every surface cell's corners lie among the record's samples.
+    auto samples = static_cast<int>((end - off - kSamplesAt) / 4);
+    for (int cell = 0; cell < kVdbLeafCells; ++cell) {
+      if (!(load<uint64_t>(rec + kMaskAt + 8 * static_cast<size_t>(cell >> 6)) >> (cell & 63) & 1))
+        continue;
+      int x = cell / 64, y = cell / 8 % 8, z = cell % 8;
+      for (int k = 0; k < 4; ++k) {
+        int row = (x + (k >> 1)) * kVdbSamples + y + (k & 1);
+        int first = load<int16_t>(rec + kRowsAt + 2 * static_cast<size_t>(row)) + z;
+        if (first < 0 || first + 1 >= samples)
+          return "a voxel block leaf whose cells lie outside its samples";
+      }
+    }
   }
   for (size_t s = 0; s < kVdbSlotCount; ++s)
     if (load<uint16_t>(b + 2 * s) > leaves) return "a voxel block whose table and leaves disagree";
@@ -417,7 +503,7 @@ bool intersect_voxel_block(const Node& n, const Ray& r, double tmin, double tmax
         uint16_t e = load<uint16_t>(table + 2 * static_cast<size_t>(slot_index(sx, sy, sz)));
         if (e == 0) return true;
         // The table and the records agree (check_voxel_block): the slot is (sx, sy, sz).
-        LeafView leaf{table + kTableBytes + (e - 1u) * kRecordBytes, sx, sy, sz};
+        LeafView leaf{record(table, e - 1u), sx, sy, sz};
         Interval iv;
         if (!slab_test(leaf.hull_lo(), leaf.hull_hi(), slab, t0, t1, &iv)) return true;
         const double oc[3] = {q[0] - sx * 8, q[1] - sy * 8, q[2] - sz * 8};
@@ -426,7 +512,7 @@ bool intersect_voxel_block(const Node& n, const Ray& r, double tmin, double tmax
             [&](int cx, int cy, int cz, double c0, double c1) {
               int cell = cell_index(cx, cy, cz);
               if (!leaf.surface(cell)) return true;
-              Corners c = corners(leaf.samples(), cx, cy, cz);
+              Corners c = leaf.corners_of(cx, cy, cz);
               Vec3 org{static_cast<double>(sx * 8 + cx), static_cast<double>(sy * 8 + cy),
                        static_cast<double>(sz * 8 + cz)};
               double th;
