@@ -5,6 +5,10 @@
 #include <cmath>
 #include <stdexcept>
 
+#if defined(__SSE2__)
+#include <immintrin.h>
+#endif
+
 #include "base/prefault.h"
 #include "core/box.h"
 #include "core/trace.h"
@@ -186,6 +190,22 @@ double refine_root(const Cubic& f, double a, double b, bool neg, double tol) {
   return b;
 }
 
+// True when f surely has no zero in [0, sb] that first_root below would
+// find: its Bernstein coefficients on [0, sb] bound it there, and when all
+// are of one sign and clear of zero by far more than any evaluation's
+// rounding (pbrt's γ bound on Horner's rule, γ(6)·Σ|c_i| sb^i, under 1e-15 of
+// the sum), every value first_root could compute there has that sign and is
+// not zero — so it would find none. A cheap test first: most surface cells a
+// ray crosses it leaves without a hit (some 450 k of 656 k on the sphere).
+bool surely_no_root(const Cubic& f, double sb) {
+  double a1 = f.c1 * sb, a2 = f.c2 * sb * sb, a3 = f.c3 * sb * sb * sb;
+  double b1 = f.c0 + a1 / 3, b2 = f.c0 + (2 * a1 + a2) / 3, b3 = f.c0 + a1 + a2 + a3;
+  double clear = 1e-12 * (std::fabs(f.c0) + std::fabs(a1) + std::fabs(a2) + std::fabs(a3));
+  if (f.c0 > clear) return b1 > clear && b2 > clear && b3 > clear;
+  if (f.c0 < -clear) return b1 < -clear && b2 < -clear && b3 < -clear;
+  return false;
+}
+
 // The first zero of f in [0, sb]: the cubic's extremes split the span into
 // pieces where it is monotone, and the first piece whose ends differ in sign
 // (or touch zero) holds it.
@@ -286,25 +306,45 @@ Vec3 zero_hull_size(const Corners& c) {
   return hi - lo;
 }
 
+// Bits z of a row of kVdbSamples samples above zero and below it (neither
+// for zero or NaN).
+void row_signs(const float* row, unsigned* above, unsigned* below) {
+#if defined(__SSE2__)
+  __m128 zero = _mm_setzero_ps(), lo = _mm_loadu_ps(row), hi = _mm_loadu_ps(row + 4);
+  *above = static_cast<unsigned>(_mm_movemask_ps(_mm_cmpgt_ps(lo, zero)) |
+                                 _mm_movemask_ps(_mm_cmpgt_ps(hi, zero)) << 4) |
+           unsigned{row[8] > 0} << 8;
+  *below = static_cast<unsigned>(_mm_movemask_ps(_mm_cmplt_ps(lo, zero)) |
+                                 _mm_movemask_ps(_mm_cmplt_ps(hi, zero)) << 4) |
+           unsigned{row[8] < 0} << 8;
+#else
+  unsigned a = 0, b = 0;
+  for (int z = 0; z < kVdbSamples; ++z)
+    a |= unsigned{row[z] > 0} << z, b |= unsigned{row[z] < 0} << z;
+  *above = a, *below = b;
+#endif
+}
+static_assert(kVdbSamples == 9, "row_signs reads rows of 9 samples");
+
 }  // namespace
 
 Node make_voxel_block(std::array<int, 3> origin, Vec3 centre, Vec3 half, const Summary& summary,
                       size_t count, const VdbLeafSource& leaf, VdbAccuracy accuracy,
                       uint32_t material) {
   Node out = block_terminal(TerminalKind::VoxelCells, half, summary, material);
-  // Which leaves hold surface, and where: their cells' mask and hull.
-  struct Surface {
-    std::array<uint64_t, 8> mask{};
-    int lo[3] = {8, 8, 8}, hi[3] = {0, 0, 0};
-    int slot = 0;
-    size_t bytes = 0;  // its record's
-  };
-  std::vector<Surface> surface(count);
-  size_t kept = 0;
-  VdbLeafSamples l;  // one leaf at a time: it stays in the cache
+  // Each leaf is gathered once, into a buffer that stays in the cache; a leaf
+  // with surface cells has its record written at once to a staging area kept
+  // per thread (so making blocks one after another reuses its pages), which
+  // the parameters then take whole.
+  thread_local std::vector<double> staged;
+  thread_local std::vector<uint32_t> offsets;
+  size_t used = 0;  // bytes of `staged`
+  offsets.clear();
+  std::array<uint16_t, kVdbSlotCount> table{};
+  Vec3 hull_lo{kVdbBlockDim, kVdbBlockDim, kVdbBlockDim}, hull_hi{0, 0, 0};
+  VdbLeafSamples l;
   for (size_t i = 0; i < count; ++i) {
     leaf(i, l);
-    Surface& f = surface[i];
     int s[3];
     for (int a = 0; a < 3; ++a) {
       int rel = l.origin[static_cast<size_t>(a)] - origin[static_cast<size_t>(a)];
@@ -312,19 +352,17 @@ Node make_voxel_block(std::array<int, 3> origin, Vec3 centre, Vec3 half, const S
         throw std::invalid_argument("a leaf outside its voxel block");
       s[a] = rel / kVdbLeafDim;
     }
-    f.slot = slot_index(s[0], s[1], s[2]);
+    int slot = slot_index(s[0], s[1], s[2]);
     // A cell holds surface unless its 8 corners are all above zero or all
     // below: per row of samples along z, bits of those above and below; a
     // cell's four rows and their next bits say it.
-    uint16_t above[kVdbSamples][kVdbSamples], below[kVdbSamples][kVdbSamples];
+    unsigned above[kVdbSamples][kVdbSamples], below[kVdbSamples][kVdbSamples];
     for (int x = 0; x < kVdbSamples; ++x)
-      for (int y = 0; y < kVdbSamples; ++y) {
-        unsigned a = 0, b = 0;
-        const float* row = &l.values[static_cast<size_t>(sample_index(x, y, 0))];
-        for (int z = 0; z < kVdbSamples; ++z)
-          a |= unsigned{row[z] > 0} << z, b |= unsigned{row[z] < 0} << z;
-        above[x][y] = static_cast<uint16_t>(a), below[x][y] = static_cast<uint16_t>(b);
-      }
+      for (int y = 0; y < kVdbSamples; ++y)
+        row_signs(&l.values[static_cast<size_t>(sample_index(x, y, 0))], &above[x][y],
+                  &below[x][y]);
+    std::array<uint64_t, 8> mask{};
+    int lo[3] = {8, 8, 8}, hi[3] = {0, 0, 0};
     for (int x = 0; x < kVdbLeafDim; ++x)
       for (int y = 0; y < kVdbLeafDim; ++y) {
         unsigned a = above[x][y] & above[x + 1][y] & above[x][y + 1] & above[x + 1][y + 1];
@@ -332,45 +370,31 @@ Node make_voxel_block(std::array<int, 3> origin, Vec3 centre, Vec3 half, const S
         unsigned cells = ~((a & a >> 1) | (b & b >> 1)) & 0xFFu;  // bit z: cell (x, y, z)
         if (!cells) continue;
         int first = cell_index(x, y, 0);
-        f.mask[static_cast<size_t>(first >> 6)] |= uint64_t{cells} << (first & 63);
-        f.lo[0] = std::min(f.lo[0], x), f.hi[0] = std::max(f.hi[0], x + 1);
-        f.lo[1] = std::min(f.lo[1], y), f.hi[1] = std::max(f.hi[1], y + 1);
-        f.lo[2] = std::min(f.lo[2], std::countr_zero(cells));
-        f.hi[2] = std::max(f.hi[2], 32 - std::countl_zero(cells));
+        mask[static_cast<size_t>(first >> 6)] |= uint64_t{cells} << (first & 63);
+        lo[0] = std::min(lo[0], x), hi[0] = std::max(hi[0], x + 1);
+        lo[1] = std::min(lo[1], y), hi[1] = std::max(hi[1], y + 1);
+        lo[2] = std::min(lo[2], std::countr_zero(cells));
+        hi[2] = std::max(hi[2], 32 - std::countl_zero(cells));
       }
-    if (f.lo[0] <= f.hi[0]) ++kept, f.bytes = record_bytes(rows_of(f.mask).count);
-  }
-  // The header, the table and the offsets, then a record per leaf with
-  // surface, each written in place.
-  size_t total = records_at(kept);
-  for (const Surface& f : surface) total += f.bytes;
-  const size_t doubles = kHeader + total / 8;
-  out.params.reserve(doubles);
-  prefault(out.params.data(), out.params.capacity() * sizeof(double));
-  out.params.assign(doubles, 0.0);
-  double* p = out.params.data();
-  p[kAccuracy] = static_cast<double>(accuracy);
-  for (int a = 0; a < 3; ++a) {
-    p[kOffset + static_cast<size_t>(a)] = centre[a] - origin[static_cast<size_t>(a)];
-    p[kOrigin + static_cast<size_t>(a)] = origin[static_cast<size_t>(a)];
-  }
-  std::array<uint16_t, kVdbSlotCount> table{};
-  size_t at_byte = records_at(kept);
-  kept = 0;
-  Vec3 hull_lo{kVdbBlockDim, kVdbBlockDim, kVdbBlockDim}, hull_hi{0, 0, 0};
-  for (size_t i = 0; i < count; ++i) {
-    const Surface& f = surface[i];
-    if (f.lo[0] > f.hi[0]) continue;  // no surface
-    if (table[static_cast<size_t>(f.slot)] != 0)
+    if (lo[0] > hi[0]) continue;  // no surface
+    if (table[static_cast<size_t>(slot)] != 0)
       throw std::invalid_argument("two leaves in one slot of a voxel block");
-    store<uint32_t>(bytes(out) + kTableBytes + 4 * kept, static_cast<uint32_t>(at_byte));
-    unsigned char* rec = bytes(out) + at_byte;
-    at_byte += f.bytes;
-    table[static_cast<size_t>(f.slot)] = static_cast<uint16_t>(++kept);
-    leaf(i, l);
-    std::memcpy(rec + kMaskAt, f.mask.data(), 64);
+    offsets.push_back(static_cast<uint32_t>(used));
+    table[static_cast<size_t>(slot)] = static_cast<uint16_t>(offsets.size());
+    // The record: zeroed first (its unused rows and padding are stored too).
+    Rows rows = rows_of(mask);
+    size_t size = record_bytes(rows.count);
+    if (size_t need = (used + size) / 8; staged.size() < need)
+      staged.resize(std::max(2 * staged.size(), need));
+    unsigned char* rec = reinterpret_cast<unsigned char*>(staged.data()) + used;
+    used += size;
+    std::memset(rec, 0, size);
+    std::memcpy(rec + kMaskAt, mask.data(), 64);
+    for (int a = 0; a < 3; ++a)
+      rec[kHullAt + static_cast<size_t>(a)] = static_cast<uint8_t>(lo[a]),
+                    rec[kHullAt + 3 + static_cast<size_t>(a)] = static_cast<uint8_t>(hi[a]);
+    store<uint16_t>(rec + kSlotAt, static_cast<uint16_t>(slot));
     // Each row's stretch of samples, one after another.
-    Rows rows = rows_of(f.mask);
     int next = 0;
     for (size_t row = 0; row < kRows; ++row) {
       if (rows.lo[row] > rows.hi[row]) continue;
@@ -381,23 +405,33 @@ Node make_voxel_block(std::array<int, 3> origin, Vec3 centre, Vec3 half, const S
                   4 * static_cast<size_t>(n));
       next += n;
     }
-    for (int a = 0; a < 3; ++a)
-      rec[kHullAt + static_cast<size_t>(a)] = static_cast<uint8_t>(f.lo[a]),
-                    rec[kHullAt + 3 + static_cast<size_t>(a)] = static_cast<uint8_t>(f.hi[a]);
-    store<uint16_t>(rec + kSlotAt, static_cast<uint16_t>(f.slot));
-    Vec3 at{static_cast<double>(f.slot / (kVdbBlockSlots * kVdbBlockSlots) * kVdbLeafDim),
-            static_cast<double>(f.slot / kVdbBlockSlots % kVdbBlockSlots * kVdbLeafDim),
-            static_cast<double>(f.slot % kVdbBlockSlots * kVdbLeafDim)};
-    hull_lo = vmin(hull_lo, at + Vec3{static_cast<double>(f.lo[0]), static_cast<double>(f.lo[1]),
-                                      static_cast<double>(f.lo[2])});
-    hull_hi = vmax(hull_hi, at + Vec3{static_cast<double>(f.hi[0]), static_cast<double>(f.hi[1]),
-                                      static_cast<double>(f.hi[2])});
+    Vec3 at{static_cast<double>(s[0] * kVdbLeafDim), static_cast<double>(s[1] * kVdbLeafDim),
+            static_cast<double>(s[2] * kVdbLeafDim)};
+    hull_lo = vmin(hull_lo, at + Vec3{static_cast<double>(lo[0]), static_cast<double>(lo[1]),
+                                      static_cast<double>(lo[2])});
+    hull_hi = vmax(hull_hi, at + Vec3{static_cast<double>(hi[0]), static_cast<double>(hi[1]),
+                                      static_cast<double>(hi[2])});
   }
-  out.params[kLeafCount] = static_cast<double>(kept);
-  for (int a = 0; a < 3; ++a)
-    out.params[kHull + static_cast<size_t>(a)] = hull_lo[a],
-                       out.params[kHull + 3 + static_cast<size_t>(a)] = hull_hi[a];
+  // The header, the table and the offsets, then the records.
+  const size_t kept = offsets.size(), front = kHeader + records_at(kept) / 8;
+  out.params.reserve(front + used / 8);
+  prefault(out.params.data(), out.params.capacity() * sizeof(double));
+  out.params.assign(front, 0.0);
+  out.params.insert(out.params.end(), staged.begin(),
+                    staged.begin() + static_cast<std::ptrdiff_t>(used / 8));
+  double* p = out.params.data();
+  p[kAccuracy] = static_cast<double>(accuracy);
+  p[kLeafCount] = static_cast<double>(kept);
+  for (int a = 0; a < 3; ++a) {
+    p[kOffset + static_cast<size_t>(a)] = centre[a] - origin[static_cast<size_t>(a)];
+    p[kOrigin + static_cast<size_t>(a)] = origin[static_cast<size_t>(a)];
+    p[kHull + static_cast<size_t>(a)] = hull_lo[a];
+    p[kHull + 3 + static_cast<size_t>(a)] = hull_hi[a];
+  }
   std::memcpy(bytes(out), table.data(), kTableBytes);
+  for (size_t k = 0; k < kept; ++k)
+    store<uint32_t>(bytes(out) + kTableBytes + 4 * k,
+                    static_cast<uint32_t>(records_at(kept) + offsets[k]));
   return out;
 }
 
@@ -522,7 +556,9 @@ bool intersect_voxel_block(const Node& n, const Ray& r, double tmin, double tmax
                 Vec3 u = qv + r.d * ta - org;
                 double s;
                 double tol = (std::fabs(ta) + (tb - ta)) * 1e-15;
-                if (!first_root(along(c, u, r.d), tb - ta, tol, &s)) return true;
+                Cubic line = along(c, u, r.d);
+                if (surely_no_root(line, tb - ta) || !first_root(line, tb - ta, tol, &s))
+                  return true;
                 th = ta + s;
               } else {
                 // The middle of the chord through the hull of the cell's zero set,

@@ -399,6 +399,20 @@ void decode_values(Cursor& c, const ValueCodec& v, int8_t meta, const uint64_t* 
     return;
   }
   size_t next = 0;
+  if (v.value_bytes == 4 && l.count > 0) {
+    // Floats without a branch per slot (a level set's leaves mix active and
+    // inactive slots, which a branch predictor cannot learn): every slot
+    // reads a stored value, kept only where it is active.
+    const size_t last = static_cast<size_t>(l.count) - 1;
+    for (size_t k = 0; k < slots; ++k) {
+      bool on = active[k >> 6] >> (k & 63) & 1;
+      float off = (selected && (selection[k >> 6] >> (k & 63) & 1)) ? inactive1 : inactive0;
+      float f = stored(std::min(next, last));
+      out[k] = on ? f : off;
+      next += on;
+    }
+    return;
+  }
   for (size_t k = 0; k < slots; ++k) {
     if (active[k >> 6] >> (k & 63) & 1)
       out[k] = stored(next++);
