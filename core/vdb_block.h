@@ -97,41 +97,47 @@ inline int sample_index(int x, int y, int z) {
 // for t in [ta, tb], in order (a 3-D DDA, Amanatides & Woo): visit(i, j, k,
 // t_in, t_out) for each; it returns false to stop. `inv` is 1/d per axis
 // (unused for a zero component). Consecutive cells share their boundary's t
-// exactly, so no piece of the ray is lost between them. Each boundary's t is
-// (its coordinate − o) · inv, computed afresh (not summed), so the walk's t
-// are exact functions of the cell. The axis to step is chosen without a
-// branch (the next boundaries' order is what a branch predictor cannot
-// learn); ties step the later axis.
+// exactly, so no piece of the ray is lost between them.
 template <class Visit>
 inline void walk_cells(const double o[3], const double d[3], const double inv[3], double ta,
                        double tb, int n, Visit&& visit) {
-  int idx[3], step[3];
-  double bound[3], next[3];  // the next boundary's coordinate and t, per axis
-  for (int a = 0; a < 3; ++a) {
+  auto start = [&](int a, int* idx, int* step, double* next) {
     int i = static_cast<int>(std::floor(o[a] + ta * d[a]));
-    idx[a] = i < 0 ? 0 : i >= n ? n - 1 : i;
-    step[a] = d[a] > 0 ? 1 : d[a] < 0 ? -1 : 0;
-    bound[a] = static_cast<double>(idx[a] + (d[a] > 0));
-    next[a] = step[a] != 0 ? (bound[a] - o[a]) * inv[a] : INFINITY;
-  }
-  int x = idx[0], y = idx[1], z = idx[2];
-  double nx = next[0], ny = next[1], nz = next[2];
-  double bx = bound[0], by = bound[1], bz = bound[2];
-  const double sx = step[0], sy = step[1], sz = step[2];
+    *idx = i < 0 ? 0 : i >= n ? n - 1 : i;
+    if (d[a] > 0) {
+      *step = 1;
+      *next = (*idx + 1 - o[a]) * inv[a];
+    } else if (d[a] < 0) {
+      *step = -1;
+      *next = (*idx - o[a]) * inv[a];
+    } else {
+      *step = 0;
+      *next = INFINITY;
+    }
+  };
+  int x, y, z, sx, sy, sz;
+  double nx, ny, nz;
+  start(0, &x, &sx, &nx);
+  start(1, &y, &sy, &ny);
+  start(2, &z, &sz, &nz);
   double t = ta;
   for (;;) {
-    bool ax = nx < ny && nx < nz, ay = !ax && ny < nz, az = !ax && !ay;
-    double tn = ax ? nx : ay ? ny : nz;
-    if (!visit(x, y, z, t, tn < tb ? tn : tb) || !(tn < tb)) return;
-    t = tn;
-    x += ax ? step[0] : 0, y += ay ? step[1] : 0, z += az ? step[2] : 0;
-    if ((static_cast<unsigned>(x) >= static_cast<unsigned>(n)) |
-        (static_cast<unsigned>(y) >= static_cast<unsigned>(n)) |
-        (static_cast<unsigned>(z) >= static_cast<unsigned>(n)))
-      return;
-    bx += ax ? sx : 0.0, by += ay ? sy : 0.0, bz += az ? sz : 0.0;
-    double mx = (bx - o[0]) * inv[0], my = (by - o[1]) * inv[1], mz = (bz - o[2]) * inv[2];
-    nx = ax ? mx : nx, ny = ay ? my : ny, nz = az ? mz : nz;
+    if (nx < ny && nx < nz) {
+      if (!visit(x, y, z, t, nx < tb ? nx : tb) || !(nx < tb)) return;
+      t = nx, x += sx;
+      if (static_cast<unsigned>(x) >= static_cast<unsigned>(n)) return;
+      nx = (x + (sx > 0) - o[0]) * inv[0];
+    } else if (ny < nz) {
+      if (!visit(x, y, z, t, ny < tb ? ny : tb) || !(ny < tb)) return;
+      t = ny, y += sy;
+      if (static_cast<unsigned>(y) >= static_cast<unsigned>(n)) return;
+      ny = (y + (sy > 0) - o[1]) * inv[1];
+    } else {
+      if (!visit(x, y, z, t, nz < tb ? nz : tb) || !(nz < tb)) return;
+      t = nz, z += sz;
+      if (static_cast<unsigned>(z) >= static_cast<unsigned>(n)) return;
+      nz = (z + (sz > 0) - o[2]) * inv[2];
+    }
   }
 }
 
