@@ -119,19 +119,17 @@ void zero_range(const Corners& c, int a, double* lo, double* hi) {
     if (k & stride) continue;
     double v0 = c[static_cast<size_t>(k)], v1 = c[static_cast<size_t>(k + stride)];
     // {s : v0 + (v1 - v0) s > 0} and {... < 0}, each a half-line or all/none.
-    auto keep = [&](double w0, double w1, double* l, double* h) {
-      if (w0 <= 0 && w1 <= 0) {
-        *l = 1, *h = 0;  // empty
-      } else if (w0 < 0 || w1 < 0) {
-        double r = w0 / (w0 - w1);
-        if (w1 > w0)
-          *l = std::max(*l, r);
-        else
-          *h = std::min(*h, r);
-      }
-    };
-    keep(v0, v1, &pos_lo, &pos_hi);
-    keep(-v0, -v1, &neg_lo, &neg_hi);
+    // Where v0 and v1 differ in sign both sets end at the one root r (the
+    // division for -v0, -v1 gives the same bits).
+    if (v0 <= 0 && v1 <= 0) pos_lo = 1, pos_hi = 0;  // empty
+    if (v0 >= 0 && v1 >= 0) neg_lo = 1, neg_hi = 0;
+    if ((v0 < 0 && v1 > 0) || (v0 > 0 && v1 < 0)) {
+      double r = v0 / (v0 - v1);
+      if (v1 > v0)
+        pos_lo = std::max(pos_lo, r), neg_hi = std::min(neg_hi, r);
+      else
+        pos_hi = std::min(pos_hi, r), neg_lo = std::max(neg_lo, r);
+    }
   }
   *lo = 0, *hi = 1;
   for (int i = 0; i < 2; ++i) {  // skip the one-signed stretches at either end
