@@ -399,18 +399,18 @@ void decode_values(Cursor& c, const ValueCodec& v, int8_t meta, const uint64_t* 
     return;
   }
   size_t next = 0;
-  if (v.value_bytes == 4 && l.count > 0) {
-    // Floats without a branch per slot (a level set's leaves mix active and
-    // inactive slots, which a branch predictor cannot learn): every slot
-    // reads a stored value, kept only where it is active.
-    const size_t last = static_cast<size_t>(l.count) - 1;
-    for (size_t k = 0; k < slots; ++k) {
-      bool on = active[k >> 6] >> (k & 63) & 1;
-      float off = (selected && (selection[k >> 6] >> (k & 63) & 1)) ? inactive1 : inactive0;
-      float f = stored(std::min(next, last));
-      out[k] = on ? f : off;
-      next += on;
-    }
+  if (v.value_bytes == 4) {
+    // Floats: the inactive values first, then each active slot's stored value
+    // by its mask's set bits (no branch per slot, which a level set's mix of
+    // active and inactive slots would make a branch predictor miss).
+    for (size_t k = 0; k < slots; ++k)
+      out[k] = (selected && (selection[k >> 6] >> (k & 63) & 1)) ? inactive1 : inactive0;
+    for (size_t w = 0; w < words; ++w)
+      for (uint64_t m = active[w]; m != 0; m &= m - 1) {
+        size_t k = w * 64 + static_cast<size_t>(std::countr_zero(m));
+        if (k >= slots) break;
+        std::memcpy(out + k, data.data() + 4 * next++, 4);
+      }
     return;
   }
   for (size_t k = 0; k < slots; ++k) {
