@@ -197,7 +197,8 @@ double refine_root(const Cubic& f, double a, double b, bool neg, double tol) {
 // ray crosses it leaves without a hit (some 450 k of 656 k on the sphere).
 bool surely_no_root(const Cubic& f, double sb) {
   double a1 = f.c1 * sb, a2 = f.c2 * sb * sb, a3 = f.c3 * sb * sb * sb;
-  double b1 = f.c0 + a1 / 3, b2 = f.c0 + (2 * a1 + a2) / 3, b3 = f.c0 + a1 + a2 + a3;
+  constexpr double kThird = 1.0 / 3;  // its rounding is far inside the margin below
+  double b1 = f.c0 + a1 * kThird, b2 = f.c0 + (2 * a1 + a2) * kThird, b3 = f.c0 + a1 + a2 + a3;
   double clear = 1e-12 * (std::fabs(f.c0) + std::fabs(a1) + std::fabs(a2) + std::fabs(a3));
   if (f.c0 > clear) return b1 > clear && b2 > clear && b3 > clear;
   if (f.c0 < -clear) return b1 < -clear && b2 < -clear && b3 < -clear;

@@ -866,8 +866,15 @@ void VdbGrid::decode_leaf(size_t i, const char* record, float* values) const {
   codec.background = tree_.background;
   decode_values(c, codec, meta, leaf.active.data(), 512, values);
   if (c.remaining() != 0) c.fail("its record is longer than its values");
-  for (int k = 0; k < 512; ++k)
-    if (!std::isfinite(values[k])) c.fail("a value that is not finite");
+  // One test of all 512 (an exponent of all ones: infinite or NaN), which
+  // the compiler can do several at a time.
+  uint32_t bad = 0;
+  for (int k = 0; k < 512; ++k) {
+    uint32_t bits;
+    std::memcpy(&bits, values + k, 4);
+    bad |= static_cast<uint32_t>((bits & 0x7f800000u) == 0x7f800000u);
+  }
+  if (bad) c.fail("a value that is not finite");
 }
 
 void VdbGrid::read_leaf(size_t i, float* values) const {
