@@ -256,6 +256,52 @@ TEST(Vdb, DdaMeetsTheCellABruteForceSearchOfEveryCellMeets) {
   }
 }
 
+// A block's records hold only their surface cells' samples, found through
+// offsets and row tables a store could bring back damaged: the check refuses
+// what would send the walk outside the bytes, and a block it lets through is
+// walked without reading outside them (the ASan suite sees any such read).
+TEST(Vdb, DamagedBlockBytesAreRefusedOrWalkedSafely) {
+  Scene s = load_builtin("vdb?coarse=1&refined=1");
+  Node block;
+  size_t most = 0;
+  for (const NodePtr& d : deferred_blocks(s)) {
+    Node b = expander(d->expander).expand(*d);
+    if (size_t n = voxel_block_leaves(b); n > most) most = n, block = std::move(b);
+  }
+  ASSERT_EQ(check_terminal(block), "");
+  ASSERT_GT(vdb_block::byte_size(block), 8192u);
+  test::Rng rng(9);
+  int refused = 0, walked = 0;
+  for (int i = 0; i < 3000; ++i) {
+    Node bad = block;
+    if (i % 10 == 0) {
+      bad.params.resize(bad.params.size() - static_cast<size_t>(rng.integer(1, 40)));  // cut short
+    } else {
+      // A byte past the table (the offsets, rows and samples) set at random.
+      size_t at = 8192 + static_cast<size_t>(rng.uniform(0, 1) *
+                                             static_cast<double>(vdb_block::byte_size(bad) - 8192));
+      vdb_block::bytes(bad)[at] = static_cast<unsigned char>(rng.integer(0, 255));
+    }
+    if (!check_terminal(bad).empty()) {
+      ++refused;
+      continue;
+    }
+    ++walked;
+    for (int k = 0; k < 20; ++k) {
+      Vec3 o = rng.unit_vector() * (3 * length(bad.half));
+      Ray r{o, normalize(rng.in_box(-bad.half, bad.half) - o)};
+      double t;
+      uint32_t part;
+      if (intersect_voxel_block(bad, r, 0, kInfinity, kRootPath, 0, &t, &part)) {
+        voxel_block_normal(bad, part, r.at(t));
+        voxel_cell_diagonal(bad, part);
+      }
+    }
+  }
+  EXPECT_GT(refused, 200);  // every cut, and offsets or rows sent astray
+  EXPECT_GT(walked, 1000);  // most bytes are samples: any value is safe to read
+}
+
 // The refined hit differs from the box hit only by less than a voxel: the
 // images are close but not equal.
 TEST(Vdb, RefinedAndBoxImagesDiffer) {
