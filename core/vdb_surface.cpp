@@ -393,17 +393,24 @@ Node make_voxel_block(std::array<int, 3> origin, Vec3 centre, Vec3 half, const S
       rec[kHullAt + static_cast<size_t>(a)] = static_cast<uint8_t>(lo[a]),
                     rec[kHullAt + 3 + static_cast<size_t>(a)] = static_cast<uint8_t>(hi[a]);
     store<uint16_t>(rec + kSlotAt, static_cast<uint16_t>(slot));
-    // Each row's stretch of samples, one after another.
-    int next = 0;
+    // Each row's stretch of samples, one after another: packed by copies of
+    // a whole row's length (a fixed size, a few moves rather than a call; the
+    // next stretch overwrites the excess), then into the record at once.
+    float packed[kVdbLeafValues + kVdbSamples];
+    size_t next = 0;
     for (size_t row = 0; row < kRows; ++row) {
       if (rows.lo[row] > rows.hi[row]) continue;
-      store<int16_t>(rec + kRowsAt + 2 * row, static_cast<int16_t>(next - rows.lo[row]));
-      int n = rows.hi[row] - rows.lo[row] + 1;
-      std::memcpy(rec + kSamplesAt + 4 * static_cast<size_t>(next),
-                  &l.values[row * kVdbSamples + static_cast<size_t>(rows.lo[row])],
-                  4 * static_cast<size_t>(n));
+      auto z0 = static_cast<size_t>(rows.lo[row]), n = static_cast<size_t>(rows.hi[row]) - z0 + 1;
+      store<int16_t>(rec + kRowsAt + 2 * row,
+                     static_cast<int16_t>(static_cast<int>(next) - static_cast<int>(z0)));
+      size_t from = row * kVdbSamples + z0;
+      if (from + kVdbSamples <= kVdbLeafValues)
+        std::memcpy(packed + next, &l.values[from], 4 * kVdbSamples);
+      else
+        std::memcpy(packed + next, &l.values[from], 4 * n);
       next += n;
     }
+    std::memcpy(rec + kSamplesAt, packed, 4 * next);
     Vec3 at{static_cast<double>(s[0] * kVdbLeafDim), static_cast<double>(s[1] * kVdbLeafDim),
             static_cast<double>(s[2] * kVdbLeafDim)};
     hull_lo = vmin(hull_lo, at + Vec3{static_cast<double>(lo[0]), static_cast<double>(lo[1]),

@@ -165,6 +165,19 @@ class OpenGrids {
 // leaves' own values are read once, with where each leaf's neighbours are;
 // gather(k, out) then makes leaf k's samples, as often as asked.
 class BlockLeaves {
+  static constexpr int64_t kOutside = -2;
+  // The leaf at c when c lies in level-1 node `node` (-1: a tile there), as
+  // the accessor would find it but without its descent; else kOutside.
+  static int64_t in_node(const VdbTree::Internal& node, VdbCoord c) {
+    uint32_t slot = 0;
+    for (int a = 0; a < 3; ++a) {
+      int rel = c[static_cast<size_t>(a)] - node.origin[static_cast<size_t>(a)];
+      if (rel < 0 || rel >= kVdbBlockDim) return kOutside;
+      slot = slot << 4 | static_cast<uint32_t>(rel >> 3);
+    }
+    return node.is_child(slot) ? static_cast<int64_t>(node.child(slot)) : -1;
+  }
+
  public:
   BlockLeaves(const VdbGrid& g, const VdbTree::Internal& node) {
     const VdbTree& t = g.tree();
@@ -187,7 +200,8 @@ class BlockLeaves {
       nk.origin = {o[0], o[1], o[2]};
       for (int n = 0; n < 8; ++n) {
         VdbCoord c{o[0] + 8 * (n >> 2), o[1] + 8 * ((n >> 1) & 1), o[2] + 8 * (n & 1)};
-        int64_t i = n == 0 ? static_cast<int64_t>(node.first_child + k) : acc.leaf_at(c);
+        int64_t i = n == 0 ? static_cast<int64_t>(node.first_child + k) : in_node(node, c);
+        if (i == kOutside) i = acc.leaf_at(c);
         if (i < 0) {
           nk.values[n] = nullptr;
           nk.constant[n] = acc.value(c);
