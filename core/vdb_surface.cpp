@@ -108,12 +108,14 @@ Vec3 clamp01(Vec3 u) {
   return {std::clamp(u.x, 0.0, 1.0), std::clamp(u.y, 0.0, 1.0), std::clamp(u.z, 0.0, 1.0)};
 }
 
-// Where, along axis `a` of the cell, the zero set of the trilinear field
-// lies: a slice x_a = s holds a zero iff the four edges along `a`, linear in
+// Where, along axis A of the cell, the zero set of the trilinear field
+// lies: a slice x_A = s holds a zero iff the four edges along A, linear in
 // s, are not all of one sign (a bilinear slice has its extremes at its
-// corners). The hull of those s, as [lo, hi] ⊂ [0, 1].
-void zero_range(const Corners& c, int a, double* lo, double* hi) {
-  int stride = 4 >> a;                                    // corner index bit of axis a
+// corners). The hull of those s, as [lo, hi] ⊂ [0, 1]. (A template on the
+// axis: each copy knows its corners' stride.)
+template <int A>
+void zero_range_on(const Corners& c, double* lo, double* hi) {
+  constexpr int stride = 4 >> A;                          // corner index bit of axis A
   double pos_lo = 0, pos_hi = 1, neg_lo = 0, neg_hi = 1;  // all > 0, all < 0
   for (int k = 0; k < 8; ++k) {
     if (k & stride) continue;
@@ -142,6 +144,15 @@ void zero_range(const Corners& c, int a, double* lo, double* hi) {
   constexpr double kMargin = 1e-7;      // the roots' rounding
   *lo = std::max(0.0, *lo - kMargin);
   *hi = std::min(1.0, *hi + kMargin);
+}
+
+void zero_range(const Corners& c, int a, double* lo, double* hi) {
+  if (a == 0)
+    zero_range_on<0>(c, lo, hi);
+  else if (a == 1)
+    zero_range_on<1>(c, lo, hi);
+  else
+    zero_range_on<2>(c, lo, hi);
 }
 
 // The trilinear field along a line u0 + s·d through a cell: a cubic in s.
@@ -301,7 +312,9 @@ CellAt cell_at(const Node& n, uint32_t part) {
 
 Vec3 zero_hull_size(const Corners& c) {
   Vec3 lo, hi;
-  for (int a = 0; a < 3; ++a) zero_range(c, a, &lo[a], &hi[a]);
+  zero_range_on<0>(c, &lo.x, &hi.x);
+  zero_range_on<1>(c, &lo.y, &hi.y);
+  zero_range_on<2>(c, &lo.z, &hi.z);
   return hi - lo;
 }
 
