@@ -5,6 +5,10 @@
 #include <cmath>
 #include <stdexcept>
 
+#if defined(__SSE2__)
+#include <immintrin.h>
+#endif
+
 #include "base/prefault.h"
 #include "core/box.h"
 #include "core/trace.h"
@@ -19,23 +23,66 @@ using namespace vdb_block;
 // from the block's origin), the leaf count, the block's origin in index space,
 // the hull of its surface cells in block coordinates (lo, hi).
 constexpr size_t kAccuracy = 0, kOffset = 1, kLeafCount = 4, kOrigin = 5, kHull = 8;
-// Bytes: the slot table (per slot 0, or 1 + the leaf's record), then the
-// records. A record: the surface-cell mask (512 bits), the 9³ samples
-// (floats), the hull of the surface cells in the leaf's cells (lo, hi: 6
-// bytes) and the leaf's slot.
+// Bytes: the slot table (per slot 0, or 1 + the leaf's record), the byte
+// offset of each record (from the bytes' start), then the records. A record:
+// the surface-cell mask (512 bits), the hull of the surface cells in the
+// leaf's cells (lo, hi: 6 bytes), the leaf's slot, then only the samples that
+// are corners of surface cells — per row of samples along z, (x, y) of the 9²,
+// the stretch of z its surface cells touch, rows one after another; sample
+// (x, y, z) is samples[row[x·9 + y] + z]. A leaf's surface is a sheet through
+// it, so a record holds some 250 of its 729 samples: fewer fresh bytes to
+// clear and write per block (the walk reads the same floats).
 constexpr size_t kTableBytes = kVdbSlotCount * 2;
-constexpr size_t kMaskAt = 0, kSamplesAt = kVdbLeafCells / 8;
-constexpr size_t kHullAt = kSamplesAt + kVdbLeafValues * 4, kSlotAt = kHullAt + 6;
-constexpr size_t kRecordBytes = (kSlotAt + 2 + 7) / 8 * 8;
-constexpr size_t kRecordDoubles = kRecordBytes / 8;
+constexpr size_t kMaskAt = 0, kHullAt = kVdbLeafCells / 8, kSlotAt = kHullAt + 6;
+constexpr size_t kRowsAt = kSlotAt + 2, kRows = kVdbSamples * kVdbSamples;
+constexpr size_t kSamplesAt = (kRowsAt + 2 * kRows + 3) / 4 * 4;
+
+// Where records start: after the table and the offsets (whole doubles).
+size_t records_at(size_t leaves) {
+  return (kTableBytes + 4 * leaves + 7) / 8 * 8;
+}
+size_t record_bytes(size_t samples) {
+  return (kSamplesAt + 4 * samples + 7) / 8 * 8;
+}
+
+// The stretch [lo, hi] of z each row of samples needs (empty: lo > hi) for
+// the surface cells of `mask` (bit cell_index(x, y, z)), and how many samples
+// that is.
+struct Rows {
+  int8_t lo[kRows], hi[kRows];
+  size_t count = 0;
+};
+Rows rows_of(const std::array<uint64_t, 8>& mask) {
+  Rows r;
+  std::fill(std::begin(r.lo), std::end(r.lo), int8_t{kVdbSamples});
+  std::fill(std::begin(r.hi), std::end(r.hi), int8_t{-1});
+  for (int x = 0; x < kVdbLeafDim; ++x)
+    for (int y = 0; y < kVdbLeafDim; ++y) {
+      unsigned cells = mask[static_cast<size_t>(x)] >> (8 * y) & 0xFFu;  // bit z: cell (x, y, z)
+      if (!cells) continue;
+      auto lo = static_cast<int8_t>(std::countr_zero(cells));
+      auto hi = static_cast<int8_t>(32 - std::countl_zero(cells));  // the top cell's upper sample
+      for (int i = 0; i < 4; ++i) {
+        size_t row = static_cast<size_t>((x + (i >> 1)) * kVdbSamples + y + (i & 1));
+        r.lo[row] = std::min(r.lo[row], lo), r.hi[row] = std::max(r.hi[row], hi);
+      }
+    }
+  for (size_t row = 0; row < kRows; ++row)
+    if (r.lo[row] <= r.hi[row]) r.count += static_cast<size_t>(r.hi[row] - r.lo[row] + 1);
+  return r;
+}
 
 using Corners = std::array<double, 8>;  // index dx·4 + dy·2 + dz
 
-Corners corners(const unsigned char* samples, int x, int y, int z) {
+// Cell (x, y, z)'s corners from a record's rows and samples.
+Corners corners(const unsigned char* rows, const unsigned char* samples, int x, int y, int z) {
   Corners c;
-  for (int k = 0; k < 8; ++k)
-    c[static_cast<size_t>(k)] = static_cast<double>(
-        load<float>(samples + 4 * sample_index(x + (k >> 2), y + ((k >> 1) & 1), z + (k & 1))));
+  for (int k = 0; k < 4; ++k) {
+    int row = (x + (k >> 1)) * kVdbSamples + y + (k & 1);
+    auto at = samples + 4 * (load<int16_t>(rows + 2 * row) + z);
+    c[static_cast<size_t>(2 * k)] = static_cast<double>(load<float>(at));
+    c[static_cast<size_t>(2 * k + 1)] = static_cast<double>(load<float>(at + 4));
+  }
   return c;
 }
 
@@ -61,30 +108,30 @@ Vec3 clamp01(Vec3 u) {
   return {std::clamp(u.x, 0.0, 1.0), std::clamp(u.y, 0.0, 1.0), std::clamp(u.z, 0.0, 1.0)};
 }
 
-// Where, along axis `a` of the cell, the zero set of the trilinear field
-// lies: a slice x_a = s holds a zero iff the four edges along `a`, linear in
+// Where, along axis A of the cell, the zero set of the trilinear field
+// lies: a slice x_A = s holds a zero iff the four edges along A, linear in
 // s, are not all of one sign (a bilinear slice has its extremes at its
-// corners). The hull of those s, as [lo, hi] ⊂ [0, 1].
-void zero_range(const Corners& c, int a, double* lo, double* hi) {
-  int stride = 4 >> a;                                    // corner index bit of axis a
+// corners). The hull of those s, as [lo, hi] ⊂ [0, 1]. (A template on the
+// axis: each copy knows its corners' stride.)
+template <int A>
+void zero_range_on(const Corners& c, double* lo, double* hi) {
+  constexpr int stride = 4 >> A;                          // corner index bit of axis A
   double pos_lo = 0, pos_hi = 1, neg_lo = 0, neg_hi = 1;  // all > 0, all < 0
   for (int k = 0; k < 8; ++k) {
     if (k & stride) continue;
     double v0 = c[static_cast<size_t>(k)], v1 = c[static_cast<size_t>(k + stride)];
     // {s : v0 + (v1 - v0) s > 0} and {... < 0}, each a half-line or all/none.
-    auto keep = [&](double w0, double w1, double* l, double* h) {
-      if (w0 <= 0 && w1 <= 0) {
-        *l = 1, *h = 0;  // empty
-      } else if (w0 < 0 || w1 < 0) {
-        double r = w0 / (w0 - w1);
-        if (w1 > w0)
-          *l = std::max(*l, r);
-        else
-          *h = std::min(*h, r);
-      }
-    };
-    keep(v0, v1, &pos_lo, &pos_hi);
-    keep(-v0, -v1, &neg_lo, &neg_hi);
+    // Where v0 and v1 differ in sign both sets end at the one root r (the
+    // division for -v0, -v1 gives the same bits).
+    if (v0 <= 0 && v1 <= 0) pos_lo = 1, pos_hi = 0;  // empty
+    if (v0 >= 0 && v1 >= 0) neg_lo = 1, neg_hi = 0;
+    if ((v0 < 0 && v1 > 0) || (v0 > 0 && v1 < 0)) {
+      double r = v0 / (v0 - v1);
+      if (v1 > v0)
+        pos_lo = std::max(pos_lo, r), neg_hi = std::min(neg_hi, r);
+      else
+        pos_hi = std::min(pos_hi, r), neg_lo = std::max(neg_lo, r);
+    }
   }
   *lo = 0, *hi = 1;
   for (int i = 0; i < 2; ++i) {  // skip the one-signed stretches at either end
@@ -97,6 +144,15 @@ void zero_range(const Corners& c, int a, double* lo, double* hi) {
   constexpr double kMargin = 1e-7;      // the roots' rounding
   *lo = std::max(0.0, *lo - kMargin);
   *hi = std::min(1.0, *hi + kMargin);
+}
+
+void zero_range(const Corners& c, int a, double* lo, double* hi) {
+  if (a == 0)
+    zero_range_on<0>(c, lo, hi);
+  else if (a == 1)
+    zero_range_on<1>(c, lo, hi);
+  else
+    zero_range_on<2>(c, lo, hi);
 }
 
 // The trilinear field along a line u0 + s·d through a cell: a cubic in s.
@@ -141,6 +197,23 @@ double refine_root(const Cubic& f, double a, double b, bool neg, double tol) {
     if (!(x > a && x < b)) break;
   }
   return b;
+}
+
+// True when f surely has no zero in [0, sb] that first_root below would
+// find: its Bernstein coefficients on [0, sb] bound it there, and when all
+// are of one sign and clear of zero by far more than any evaluation's
+// rounding (pbrt's γ bound on Horner's rule, γ(6)·Σ|c_i| sb^i, under 1e-15 of
+// the sum), every value first_root could compute there has that sign and is
+// not zero — so it would find none. A cheap test first: most surface cells a
+// ray crosses it leaves without a hit (some 450 k of 656 k on the sphere).
+bool surely_no_root(const Cubic& f, double sb) {
+  double a1 = f.c1 * sb, a2 = f.c2 * sb * sb, a3 = f.c3 * sb * sb * sb;
+  constexpr double kThird = 1.0 / 3;  // its rounding is far inside the margin below
+  double b1 = f.c0 + a1 * kThird, b2 = f.c0 + (2 * a1 + a2) * kThird, b3 = f.c0 + a1 + a2 + a3;
+  double clear = 1e-12 * (std::fabs(f.c0) + std::fabs(a1) + std::fabs(a2) + std::fabs(a3));
+  if (f.c0 > clear) return b1 > clear && b2 > clear && b3 > clear;
+  if (f.c0 < -clear) return b1 < -clear && b2 < -clear && b3 < -clear;
+  return false;
 }
 
 // The first zero of f in [0, sb]: the cubic's extremes split the span into
@@ -190,7 +263,9 @@ struct LeafView {
   bool surface(int cell) const {
     return load<uint64_t>(rec + kMaskAt + 8 * static_cast<size_t>(cell >> 6)) >> (cell & 63) & 1;
   }
-  const unsigned char* samples() const { return rec + kSamplesAt; }
+  Corners corners_of(int x, int y, int z) const {
+    return corners(rec + kRowsAt, rec + kSamplesAt, x, y, z);
+  }
   Vec3 hull_lo() const {
     return {static_cast<double>(sx * 8 + rec[kHullAt]),
             static_cast<double>(sy * 8 + rec[kHullAt + 1]),
@@ -203,8 +278,12 @@ struct LeafView {
   }
 };
 
+const unsigned char* record(const unsigned char* b, size_t leaf) {
+  return b + load<uint32_t>(b + kTableBytes + 4 * leaf);
+}
+
 LeafView leaf_view(const Node& n, size_t leaf) {
-  const unsigned char* rec = bytes(n) + kTableBytes + leaf * kRecordBytes;
+  const unsigned char* rec = record(bytes(n), leaf);
   int slot = load<uint16_t>(rec + kSlotAt);
   return {rec, slot / (kVdbBlockSlots * kVdbBlockSlots), slot / kVdbBlockSlots % kVdbBlockSlots,
           slot % kVdbBlockSlots};
@@ -228,14 +307,36 @@ CellAt cell_at(const Node& n, uint32_t part) {
   int cx = cell / 64, cy = cell / 8 % 8, cz = cell % 8;
   Vec3 o{static_cast<double>(l.sx * 8 + cx), static_cast<double>(l.sy * 8 + cy),
          static_cast<double>(l.sz * 8 + cz)};
-  return {l, cx, cy, cz, o, corners(l.samples(), cx, cy, cz)};
+  return {l, cx, cy, cz, o, l.corners_of(cx, cy, cz)};
 }
 
 Vec3 zero_hull_size(const Corners& c) {
   Vec3 lo, hi;
-  for (int a = 0; a < 3; ++a) zero_range(c, a, &lo[a], &hi[a]);
+  zero_range_on<0>(c, &lo.x, &hi.x);
+  zero_range_on<1>(c, &lo.y, &hi.y);
+  zero_range_on<2>(c, &lo.z, &hi.z);
   return hi - lo;
 }
+
+// Bits z of a row of kVdbSamples samples above zero and below it (neither
+// for zero or NaN).
+void row_signs(const float* row, unsigned* above, unsigned* below) {
+#if defined(__SSE2__)
+  __m128 zero = _mm_setzero_ps(), lo = _mm_loadu_ps(row), hi = _mm_loadu_ps(row + 4);
+  *above = static_cast<unsigned>(_mm_movemask_ps(_mm_cmpgt_ps(lo, zero)) |
+                                 _mm_movemask_ps(_mm_cmpgt_ps(hi, zero)) << 4) |
+           unsigned{row[8] > 0} << 8;
+  *below = static_cast<unsigned>(_mm_movemask_ps(_mm_cmplt_ps(lo, zero)) |
+                                 _mm_movemask_ps(_mm_cmplt_ps(hi, zero)) << 4) |
+           unsigned{row[8] < 0} << 8;
+#else
+  unsigned a = 0, b = 0;
+  for (int z = 0; z < kVdbSamples; ++z)
+    a |= unsigned{row[z] > 0} << z, b |= unsigned{row[z] < 0} << z;
+  *above = a, *below = b;
+#endif
+}
+static_assert(kVdbSamples == 9, "row_signs reads rows of 9 samples");
 
 }  // namespace
 
@@ -243,18 +344,19 @@ Node make_voxel_block(std::array<int, 3> origin, Vec3 centre, Vec3 half, const S
                       size_t count, const VdbLeafSource& leaf, VdbAccuracy accuracy,
                       uint32_t material) {
   Node out = block_terminal(TerminalKind::VoxelCells, half, summary, material);
-  // Which leaves hold surface, and where: their cells' mask and hull.
-  struct Surface {
-    std::array<uint64_t, 8> mask{};
-    int lo[3] = {8, 8, 8}, hi[3] = {0, 0, 0};
-    int slot = 0;
-  };
-  std::vector<Surface> surface(count);
-  size_t kept = 0;
-  VdbLeafSamples l;  // one leaf at a time: it stays in the cache
+  // Each leaf is gathered once, into a buffer that stays in the cache; a leaf
+  // with surface cells has its record written at once to a staging area kept
+  // per thread (so making blocks one after another reuses its pages), which
+  // the parameters then take whole.
+  thread_local std::vector<double> staged;
+  thread_local std::vector<uint32_t> offsets;
+  size_t used = 0;  // bytes of `staged`
+  offsets.clear();
+  std::array<uint16_t, kVdbSlotCount> table{};
+  Vec3 hull_lo{kVdbBlockDim, kVdbBlockDim, kVdbBlockDim}, hull_hi{0, 0, 0};
+  VdbLeafSamples l;
   for (size_t i = 0; i < count; ++i) {
     leaf(i, l);
-    Surface& f = surface[i];
     int s[3];
     for (int a = 0; a < 3; ++a) {
       int rel = l.origin[static_cast<size_t>(a)] - origin[static_cast<size_t>(a)];
@@ -262,19 +364,17 @@ Node make_voxel_block(std::array<int, 3> origin, Vec3 centre, Vec3 half, const S
         throw std::invalid_argument("a leaf outside its voxel block");
       s[a] = rel / kVdbLeafDim;
     }
-    f.slot = slot_index(s[0], s[1], s[2]);
+    int slot = slot_index(s[0], s[1], s[2]);
     // A cell holds surface unless its 8 corners are all above zero or all
     // below: per row of samples along z, bits of those above and below; a
     // cell's four rows and their next bits say it.
-    uint16_t above[kVdbSamples][kVdbSamples], below[kVdbSamples][kVdbSamples];
+    unsigned above[kVdbSamples][kVdbSamples], below[kVdbSamples][kVdbSamples];
     for (int x = 0; x < kVdbSamples; ++x)
-      for (int y = 0; y < kVdbSamples; ++y) {
-        unsigned a = 0, b = 0;
-        const float* row = &l.values[static_cast<size_t>(sample_index(x, y, 0))];
-        for (int z = 0; z < kVdbSamples; ++z)
-          a |= unsigned{row[z] > 0} << z, b |= unsigned{row[z] < 0} << z;
-        above[x][y] = static_cast<uint16_t>(a), below[x][y] = static_cast<uint16_t>(b);
-      }
+      for (int y = 0; y < kVdbSamples; ++y)
+        row_signs(&l.values[static_cast<size_t>(sample_index(x, y, 0))], &above[x][y],
+                  &below[x][y]);
+    std::array<uint64_t, 8> mask{};
+    int lo[3] = {8, 8, 8}, hi[3] = {0, 0, 0};
     for (int x = 0; x < kVdbLeafDim; ++x)
       for (int y = 0; y < kVdbLeafDim; ++y) {
         unsigned a = above[x][y] & above[x + 1][y] & above[x][y + 1] & above[x + 1][y + 1];
@@ -282,56 +382,75 @@ Node make_voxel_block(std::array<int, 3> origin, Vec3 centre, Vec3 half, const S
         unsigned cells = ~((a & a >> 1) | (b & b >> 1)) & 0xFFu;  // bit z: cell (x, y, z)
         if (!cells) continue;
         int first = cell_index(x, y, 0);
-        f.mask[static_cast<size_t>(first >> 6)] |= uint64_t{cells} << (first & 63);
-        f.lo[0] = std::min(f.lo[0], x), f.hi[0] = std::max(f.hi[0], x + 1);
-        f.lo[1] = std::min(f.lo[1], y), f.hi[1] = std::max(f.hi[1], y + 1);
-        f.lo[2] = std::min(f.lo[2], std::countr_zero(cells));
-        f.hi[2] = std::max(f.hi[2], 32 - std::countl_zero(cells));
+        mask[static_cast<size_t>(first >> 6)] |= uint64_t{cells} << (first & 63);
+        lo[0] = std::min(lo[0], x), hi[0] = std::max(hi[0], x + 1);
+        lo[1] = std::min(lo[1], y), hi[1] = std::max(hi[1], y + 1);
+        lo[2] = std::min(lo[2], std::countr_zero(cells));
+        hi[2] = std::max(hi[2], 32 - std::countl_zero(cells));
       }
-    if (f.lo[0] <= f.hi[0]) ++kept;
+    if (lo[0] > hi[0]) continue;  // no surface
+    if (table[static_cast<size_t>(slot)] != 0)
+      throw std::invalid_argument("two leaves in one slot of a voxel block");
+    offsets.push_back(static_cast<uint32_t>(used));
+    table[static_cast<size_t>(slot)] = static_cast<uint16_t>(offsets.size());
+    // The record: zeroed first (its unused rows and padding are stored too).
+    Rows rows = rows_of(mask);
+    size_t size = record_bytes(rows.count);
+    if (size_t need = (used + size) / 8; staged.size() < need)
+      staged.resize(std::max(2 * staged.size(), need));
+    unsigned char* rec = reinterpret_cast<unsigned char*>(staged.data()) + used;
+    used += size;
+    std::memset(rec, 0, size);
+    std::memcpy(rec + kMaskAt, mask.data(), 64);
+    for (int a = 0; a < 3; ++a)
+      rec[kHullAt + static_cast<size_t>(a)] = static_cast<uint8_t>(lo[a]),
+                    rec[kHullAt + 3 + static_cast<size_t>(a)] = static_cast<uint8_t>(hi[a]);
+    store<uint16_t>(rec + kSlotAt, static_cast<uint16_t>(slot));
+    // Each row's stretch of samples, one after another: packed by copies of
+    // a whole row's length (a fixed size, a few moves rather than a call; the
+    // next stretch overwrites the excess), then into the record at once.
+    float packed[kVdbLeafValues + kVdbSamples];
+    size_t next = 0;
+    for (size_t row = 0; row < kRows; ++row) {
+      if (rows.lo[row] > rows.hi[row]) continue;
+      auto z0 = static_cast<size_t>(rows.lo[row]), n = static_cast<size_t>(rows.hi[row]) - z0 + 1;
+      store<int16_t>(rec + kRowsAt + 2 * row,
+                     static_cast<int16_t>(static_cast<int>(next) - static_cast<int>(z0)));
+      size_t from = row * kVdbSamples + z0;
+      if (from + kVdbSamples <= kVdbLeafValues)
+        std::memcpy(packed + next, &l.values[from], 4 * kVdbSamples);
+      else
+        std::memcpy(packed + next, &l.values[from], 4 * n);
+      next += n;
+    }
+    std::memcpy(rec + kSamplesAt, packed, 4 * next);
+    Vec3 at{static_cast<double>(s[0] * kVdbLeafDim), static_cast<double>(s[1] * kVdbLeafDim),
+            static_cast<double>(s[2] * kVdbLeafDim)};
+    hull_lo = vmin(hull_lo, at + Vec3{static_cast<double>(lo[0]), static_cast<double>(lo[1]),
+                                      static_cast<double>(lo[2])});
+    hull_hi = vmax(hull_hi, at + Vec3{static_cast<double>(hi[0]), static_cast<double>(hi[1]),
+                                      static_cast<double>(hi[2])});
   }
-  // The header and the table, then a record per leaf with surface, each
-  // written in place.
-  const size_t front = kHeader + kTableBytes / 8;  // the header and the table
-  out.params.reserve(front + kept * kRecordDoubles);
+  // The header, the table and the offsets, then the records.
+  const size_t kept = offsets.size(), front = kHeader + records_at(kept) / 8;
+  out.params.reserve(front + used / 8);
   prefault(out.params.data(), out.params.capacity() * sizeof(double));
-  out.params.assign(front + kept * kRecordDoubles, 0.0);
+  out.params.assign(front, 0.0);
+  out.params.insert(out.params.end(), staged.begin(),
+                    staged.begin() + static_cast<std::ptrdiff_t>(used / 8));
   double* p = out.params.data();
   p[kAccuracy] = static_cast<double>(accuracy);
+  p[kLeafCount] = static_cast<double>(kept);
   for (int a = 0; a < 3; ++a) {
     p[kOffset + static_cast<size_t>(a)] = centre[a] - origin[static_cast<size_t>(a)];
     p[kOrigin + static_cast<size_t>(a)] = origin[static_cast<size_t>(a)];
+    p[kHull + static_cast<size_t>(a)] = hull_lo[a];
+    p[kHull + 3 + static_cast<size_t>(a)] = hull_hi[a];
   }
-  std::array<uint16_t, kVdbSlotCount> table{};
-  kept = 0;
-  Vec3 hull_lo{kVdbBlockDim, kVdbBlockDim, kVdbBlockDim}, hull_hi{0, 0, 0};
-  for (size_t i = 0; i < count; ++i) {
-    const Surface& f = surface[i];
-    if (f.lo[0] > f.hi[0]) continue;  // no surface
-    if (table[static_cast<size_t>(f.slot)] != 0)
-      throw std::invalid_argument("two leaves in one slot of a voxel block");
-    unsigned char* rec = bytes(out) + kTableBytes + kept * kRecordBytes;
-    table[static_cast<size_t>(f.slot)] = static_cast<uint16_t>(++kept);
-    leaf(i, l);
-    std::memcpy(rec + kMaskAt, f.mask.data(), 64);
-    std::memcpy(rec + kSamplesAt, l.values.data(), kVdbLeafValues * 4);
-    for (int a = 0; a < 3; ++a)
-      rec[kHullAt + static_cast<size_t>(a)] = static_cast<uint8_t>(f.lo[a]),
-                    rec[kHullAt + 3 + static_cast<size_t>(a)] = static_cast<uint8_t>(f.hi[a]);
-    store<uint16_t>(rec + kSlotAt, static_cast<uint16_t>(f.slot));
-    Vec3 at{static_cast<double>(f.slot / (kVdbBlockSlots * kVdbBlockSlots) * kVdbLeafDim),
-            static_cast<double>(f.slot / kVdbBlockSlots % kVdbBlockSlots * kVdbLeafDim),
-            static_cast<double>(f.slot % kVdbBlockSlots * kVdbLeafDim)};
-    hull_lo = vmin(hull_lo, at + Vec3{static_cast<double>(f.lo[0]), static_cast<double>(f.lo[1]),
-                                      static_cast<double>(f.lo[2])});
-    hull_hi = vmax(hull_hi, at + Vec3{static_cast<double>(f.hi[0]), static_cast<double>(f.hi[1]),
-                                      static_cast<double>(f.hi[2])});
-  }
-  out.params[kLeafCount] = static_cast<double>(kept);
-  for (int a = 0; a < 3; ++a)
-    out.params[kHull + static_cast<size_t>(a)] = hull_lo[a],
-                       out.params[kHull + 3 + static_cast<size_t>(a)] = hull_hi[a];
   std::memcpy(bytes(out), table.data(), kTableBytes);
+  for (size_t k = 0; k < kept; ++k)
+    store<uint32_t>(bytes(out) + kTableBytes + 4 * k,
+                    static_cast<uint32_t>(records_at(kept) + offsets[k]));
   return out;
 }
 
@@ -340,7 +459,7 @@ std::string check_voxel_block(const Node& n) {
   const double* p = n.params.data();
   double count = p[kLeafCount];
   if (!(count >= 0 && count <= kVdbSlotCount) || count != std::floor(count) ||
-      n.params.size() != kHeader + kTableBytes / 8 + static_cast<size_t>(count) * kRecordDoubles)
+      byte_size(n) < records_at(static_cast<size_t>(count)))
     return "a voxel block whose size does not match its leaf count";
   if (p[kAccuracy] != 0 && p[kAccuracy] != 1) return "a voxel block of an unknown accuracy";
   for (size_t a = 0; a < 3; ++a)
@@ -351,14 +470,34 @@ std::string check_voxel_block(const Node& n) {
     if (!std::isfinite(p[kOffset + a])) return "a voxel block whose offset is not finite";
   const unsigned char* b = bytes(n);
   auto leaves = static_cast<size_t>(count);
+  // Records follow one another from the offsets' end to the bytes' end.
+  size_t at = records_at(leaves);
   for (size_t i = 0; i < leaves; ++i) {
-    const unsigned char* rec = b + kTableBytes + i * kRecordBytes;
+    size_t off = load<uint32_t>(b + kTableBytes + 4 * i);
+    size_t end = i + 1 < leaves ? load<uint32_t>(b + kTableBytes + 4 * (i + 1)) : byte_size(n);
+    if (off != at || end < off + kSamplesAt || end > byte_size(n))
+      return "a voxel block whose records do not follow one another";
+    at = end;
+    const unsigned char* rec = b + off;
     uint16_t slot = load<uint16_t>(rec + kSlotAt);
     if (slot >= kVdbSlotCount || load<uint16_t>(b + 2 * size_t{slot}) != i + 1)
       return "a voxel block whose table and leaves disagree";
     for (int a = 0; a < 3; ++a)
       if (rec[kHullAt + a] >= rec[kHullAt + 3 + a] || rec[kHullAt + 3 + a] > kVdbLeafDim)
         return "a voxel block leaf with a bad hull";
+    // Every surface cell's corners lie among the record's samples.
+    auto samples = static_cast<int>((end - off - kSamplesAt) / 4);
+    for (int cell = 0; cell < kVdbLeafCells; ++cell) {
+      if (!(load<uint64_t>(rec + kMaskAt + 8 * static_cast<size_t>(cell >> 6)) >> (cell & 63) & 1))
+        continue;
+      int x = cell / 64, y = cell / 8 % 8, z = cell % 8;
+      for (int k = 0; k < 4; ++k) {
+        int row = (x + (k >> 1)) * kVdbSamples + y + (k & 1);
+        int first = load<int16_t>(rec + kRowsAt + 2 * static_cast<size_t>(row)) + z;
+        if (first < 0 || first + 1 >= samples)
+          return "a voxel block leaf whose cells lie outside its samples";
+      }
+    }
   }
   for (size_t s = 0; s < kVdbSlotCount; ++s)
     if (load<uint16_t>(b + 2 * s) > leaves) return "a voxel block whose table and leaves disagree";
@@ -417,7 +556,7 @@ bool intersect_voxel_block(const Node& n, const Ray& r, double tmin, double tmax
         uint16_t e = load<uint16_t>(table + 2 * static_cast<size_t>(slot_index(sx, sy, sz)));
         if (e == 0) return true;
         // The table and the records agree (check_voxel_block): the slot is (sx, sy, sz).
-        LeafView leaf{table + kTableBytes + (e - 1u) * kRecordBytes, sx, sy, sz};
+        LeafView leaf{record(table, e - 1u), sx, sy, sz};
         Interval iv;
         if (!slab_test(leaf.hull_lo(), leaf.hull_hi(), slab, t0, t1, &iv)) return true;
         const double oc[3] = {q[0] - sx * 8, q[1] - sy * 8, q[2] - sz * 8};
@@ -426,7 +565,7 @@ bool intersect_voxel_block(const Node& n, const Ray& r, double tmin, double tmax
             [&](int cx, int cy, int cz, double c0, double c1) {
               int cell = cell_index(cx, cy, cz);
               if (!leaf.surface(cell)) return true;
-              Corners c = corners(leaf.samples(), cx, cy, cz);
+              Corners c = leaf.corners_of(cx, cy, cz);
               Vec3 org{static_cast<double>(sx * 8 + cx), static_cast<double>(sy * 8 + cy),
                        static_cast<double>(sz * 8 + cz)};
               double th;
@@ -436,7 +575,9 @@ bool intersect_voxel_block(const Node& n, const Ray& r, double tmin, double tmax
                 Vec3 u = qv + r.d * ta - org;
                 double s;
                 double tol = (std::fabs(ta) + (tb - ta)) * 1e-15;
-                if (!first_root(along(c, u, r.d), tb - ta, tol, &s)) return true;
+                Cubic line = along(c, u, r.d);
+                if (surely_no_root(line, tb - ta) || !first_root(line, tb - ta, tol, &s))
+                  return true;
                 th = ta + s;
               } else {
                 // The middle of the chord through the hull of the cell's zero set,

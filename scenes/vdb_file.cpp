@@ -399,6 +399,20 @@ void decode_values(Cursor& c, const ValueCodec& v, int8_t meta, const uint64_t* 
     return;
   }
   size_t next = 0;
+  if (v.value_bytes == 4) {
+    // Floats: the inactive values first, then each active slot's stored value
+    // by its mask's set bits (no branch per slot, which a level set's mix of
+    // active and inactive slots would make a branch predictor miss).
+    for (size_t k = 0; k < slots; ++k)
+      out[k] = (selected && (selection[k >> 6] >> (k & 63) & 1)) ? inactive1 : inactive0;
+    for (size_t w = 0; w < words; ++w)
+      for (uint64_t m = active[w]; m != 0; m &= m - 1) {
+        size_t k = w * 64 + static_cast<size_t>(std::countr_zero(m));
+        if (k >= slots) break;
+        std::memcpy(out + k, data.data() + 4 * next++, 4);
+      }
+    return;
+  }
   for (size_t k = 0; k < slots; ++k) {
     if (active[k >> 6] >> (k & 63) & 1)
       out[k] = stored(next++);
@@ -852,8 +866,15 @@ void VdbGrid::decode_leaf(size_t i, const char* record, float* values) const {
   codec.background = tree_.background;
   decode_values(c, codec, meta, leaf.active.data(), 512, values);
   if (c.remaining() != 0) c.fail("its record is longer than its values");
-  for (int k = 0; k < 512; ++k)
-    if (!std::isfinite(values[k])) c.fail("a value that is not finite");
+  // One test of all 512 (an exponent of all ones: infinite or NaN), which
+  // the compiler can do several at a time.
+  uint32_t bad = 0;
+  for (int k = 0; k < 512; ++k) {
+    uint32_t bits;
+    std::memcpy(&bits, values + k, 4);
+    bad |= static_cast<uint32_t>((bits & 0x7f800000u) == 0x7f800000u);
+  }
+  if (bad) c.fail("a value that is not finite");
 }
 
 void VdbGrid::read_leaf(size_t i, float* values) const {
