@@ -11,6 +11,25 @@ bool linear_is_identity(const Affine& a) {
   return true;
 }
 
+// Each row and column one entry ±1, the others zero.
+bool linear_is_signed_permutation(const Affine& a) {
+  int column_units[3] = {0, 0, 0};
+  for (int r = 0; r < 3; ++r) {
+    int row_units = 0;
+    for (int c = 0; c < 3; ++c) {
+      double v = a.m[r][c];
+      if (v == 1.0 || v == -1.0) {
+        ++row_units;
+        ++column_units[c];
+      } else if (v != 0.0) {
+        return false;
+      }
+    }
+    if (row_units != 1) return false;
+  }
+  return column_units[0] == 1 && column_units[1] == 1 && column_units[2] == 1;
+}
+
 void set_identity_lane(LinearBlock& l, int k) {
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) l.m[r][c][k] = r == c ? 1.0 : 0.0;
@@ -84,10 +103,12 @@ void ChildBlocks::push_back(const Edge& e) {
     ChildBlock b{};
     b.linear = kNoLinear;
     b.lanes = 0;
+    b.permutations = 1;
     s.blocks.push_back(b);
   }
   ChildBlock& b = s.blocks.back();
   bool general = !linear_is_identity(e.to_child);
+  if (general && !linear_is_signed_permutation(e.to_child)) b.permutations = 0;
   if (general && b.linear == kNoLinear) {
     // The block's earlier translations become identity lanes of a general block.
     b.linear = static_cast<uint32_t>(s.linear.size());

@@ -52,6 +52,10 @@ struct alignas(32) ChildBlock {
   NodeId id[kBlockLanes];
   uint32_t linear;  // index of this block's linear parts, or kNoLinear
   uint32_t lanes;   // children in this block, 1..4
+  // Every lane's linear part a signed permutation (each entry exactly 0 or
+  // ±1: quarter turns and mirrors), whose direction's reciprocals are the
+  // parent's permuted (no division). Held in the block's padding.
+  uint32_t permutations;
 };
 constexpr uint32_t kNoLinear = ~uint32_t{0};
 

@@ -2,6 +2,9 @@
 
 #include <immintrin.h>
 
+#include <bit>
+#include <cmath>
+#include <cstddef>
 #include <cstdlib>
 #include <cstring>
 
@@ -25,17 +28,38 @@ Ray lane_ray(const ChildBlocks& c, const ChildBlock& b, uint32_t k, const Ray& r
   return transform(a, r);
 }
 
+static_assert(sizeof(ChildHit) == 64 && offsetof(ChildHit, t0) == 48 &&
+              offsetof(ChildHit, edge) == 56 && offsetof(ChildHit, depth) == 60);
+
+// Appends a pierced child by four 16-byte stores, the widths at which the
+// tracer's copies of a ChildHit (its sort, its pop) read it back: the entry t,
+// index and depth stored apart cannot be forwarded to one such load, which
+// then waits for the stores to reach the cache (a stall per pierced child,
+// most of the tracer's sort in the profile of a city tile).
+inline void push_hit(std::vector<ChildHit>& out, __m128d oxy, __m128d oz_dx, __m128d dyz, double t0,
+                     uint32_t edge, uint32_t depth) {
+  double* p = &out.emplace_back().ray.o.x;
+  _mm_storeu_pd(p, oxy);
+  _mm_storeu_pd(p + 2, oz_dx);
+  _mm_storeu_pd(p + 4, dyz);
+  const uint64_t tail = uint64_t{depth} << 32 | edge;
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(p + 6),
+                   _mm_set_epi64x(static_cast<int64_t>(tail), std::bit_cast<int64_t>(t0)));
+}
+
 }  // namespace
 
 void gather_children_scalar(const ChildBlocks& c, const Ray& r, double tmin, double tmax,
-                            std::vector<ChildHit>& out) {
+                            std::vector<ChildHit>& out, uint32_t depth) {
   for (size_t bi = 0; bi < c.block_count(); ++bi) {
     const ChildBlock& b = c.block_at(bi);
     for (uint32_t k = 0; k < b.lanes; ++k) {
       Ray cr = lane_ray(c, b, k, r);
       Interval iv;
       if (slab_test({b.half[0][k], b.half[1][k], b.half[2][k]}, cr, tmin, tmax, &iv))
-        out.push_back({cr, iv.t0, static_cast<uint32_t>(bi * kBlockLanes + k)});
+        push_hit(out, _mm_set_pd(cr.o.y, cr.o.x), _mm_set_pd(cr.d.x, cr.o.z),
+                 _mm_set_pd(cr.d.z, cr.d.y), iv.t0, static_cast<uint32_t>(bi * kBlockLanes + k),
+                 depth);
     }
   }
 }
@@ -45,6 +69,27 @@ namespace {
 __attribute__((target("avx2"))) inline __m256d abs4(__m256d x) {
   return _mm256_andnot_pd(_mm256_set1_pd(-0.0), x);
 }
+
+// The reciprocals of a ray's direction, computed on first need, and whether
+// they are finite and nonzero, so that a signed permutation of them is the
+// reciprocal of the permuted direction bit for bit: a lane's L·d is ±dⱼ plus
+// signed zeros, that is ±dⱼ (nonzero), and its L·(1/d) likewise ±1/dⱼ =
+// 1/(±dⱼ) exactly. (A zero component would make 0·∞ = NaN in the product,
+// and a zero ±dⱼ a signed zero: such a ray divides.)
+struct Reciprocals {
+  __m256d inv[3] = {};
+  bool have = false, permute = false;
+  __attribute__((target("avx2"))) void need(const Ray& r) {
+    if (have) return;
+    have = true;
+    permute = true;
+    for (int a = 0; a < 3; ++a) {
+      const double v = 1.0 / r.d[a];
+      inv[a] = _mm256_set1_pd(v);
+      permute = permute && std::isfinite(v) && v != 0.0;
+    }
+  }
+};
 
 }  // namespace
 
@@ -57,16 +102,16 @@ __attribute__((target("avx2"))) inline __m256d abs4(__m256d x) {
 // its direction is the parent's.
 __attribute__((target("avx2"))) void gather_children_avx2(const ChildBlocks& c, const Ray& r,
                                                           double tmin, double tmax,
-                                                          std::vector<ChildHit>& out) {
+                                                          std::vector<ChildHit>& out,
+                                                          uint32_t depth) {
   const __m256d o[3] = {_mm256_set1_pd(r.o.x), _mm256_set1_pd(r.o.y), _mm256_set1_pd(r.o.z)};
   const __m256d d[3] = {_mm256_set1_pd(r.d.x), _mm256_set1_pd(r.d.y), _mm256_set1_pd(r.d.z)};
   const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0), two = _mm256_set1_pd(2.0);
   const __m256d g3 = _mm256_set1_pd(gamma(3)), inf = _mm256_set1_pd(kInfinity);
   const __m256d sign = _mm256_set1_pd(-0.0);
   // The parent direction's reciprocals, at the first block of translations
-  // (a node of rotated children needs none).
-  __m256d d_inv[3] = {zero, zero, zero};
-  bool have_inv = false;
+  // or quarter turns (a node of other rotated children needs none).
+  Reciprocals pr;
   out.reserve(out.size() + c.size());
   for (size_t bi = 0; bi < c.block_count(); ++bi) {
     const ChildBlock& b = c.block_at(bi);
@@ -74,17 +119,17 @@ __attribute__((target("avx2"))) void gather_children_avx2(const ChildBlocks& c, 
     const int spare = (0xF << b.lanes) & 0xF;
     __m256d co[3], cd[3], inv[3];
     if (b.linear == kNoLinear) {
-      if (!have_inv) {
-        for (int a = 0; a < 3; ++a) d_inv[a] = _mm256_div_pd(one, d[a]);
-        have_inv = true;
-      }
+      pr.need(r);
       for (int a = 0; a < 3; ++a) {
         co[a] = _mm256_add_pd(o[a], _mm256_load_pd(b.shift[a]));
         cd[a] = d[a];
-        inv[a] = d_inv[a];
+        inv[a] = pr.inv[a];
       }
     } else {
       const LinearBlock& l = c.linear(b);
+      // A block of quarter turns permutes the parent's reciprocals.
+      if (b.permutations) pr.need(r);
+      const bool permute = b.permutations && pr.permute;
       for (int a = 0; a < 3; ++a) {
         __m256d m0 = _mm256_load_pd(l.m[a][0]), m1 = _mm256_load_pd(l.m[a][1]),
                 m2 = _mm256_load_pd(l.m[a][2]), m3 = _mm256_load_pd(b.shift[a]);
@@ -94,7 +139,10 @@ __attribute__((target("avx2"))) void gather_children_avx2(const ChildBlocks& c, 
             m3);
         cd[a] = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(m0, d[0]), _mm256_mul_pd(m1, d[1])),
                               _mm256_mul_pd(m2, d[2]));
-        inv[a] = _mm256_div_pd(one, cd[a]);
+        inv[a] = permute ? _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(m0, pr.inv[0]),
+                                                       _mm256_mul_pd(m1, pr.inv[1])),
+                                         _mm256_mul_pd(m2, pr.inv[2]))
+                         : _mm256_div_pd(one, cd[a]);
       }
     }
     // A lane parallel to a slab (a zero component of its direction) is rare:
@@ -143,9 +191,9 @@ __attribute__((target("avx2"))) void gather_children_avx2(const ChildBlocks& c, 
     _mm256_store_pd(lane_t0, t0);
     for (uint32_t k = 0; k < 4; ++k) {
       if (missed & (1 << k)) continue;
-      Ray cr{{lane_o[0][k], lane_o[1][k], lane_o[2][k]},
-             {lane_d[0][k], lane_d[1][k], lane_d[2][k]}};
-      out.push_back({cr, lane_t0[k], static_cast<uint32_t>(bi * kBlockLanes + k)});
+      push_hit(out, _mm_set_pd(lane_o[1][k], lane_o[0][k]), _mm_set_pd(lane_d[0][k], lane_o[2][k]),
+               _mm_set_pd(lane_d[2][k], lane_d[1][k]), lane_t0[k],
+               static_cast<uint32_t>(bi * kBlockLanes + k), depth);
     }
   }
 }
@@ -164,12 +212,12 @@ bool simd_enabled() {
 }
 
 void gather_children(const ChildBlocks& children, const Ray& r, double tmin, double tmax,
-                     std::vector<ChildHit>& out) {
+                     std::vector<ChildHit>& out, uint32_t depth) {
   // One child: the scalar test is as fast.
   if (children.size() >= 2 && simd_enabled()) {
-    gather_children_avx2(children, r, tmin, tmax, out);
+    gather_children_avx2(children, r, tmin, tmax, out, depth);
   } else {
-    gather_children_scalar(children, r, tmin, tmax, out);
+    gather_children_scalar(children, r, tmin, tmax, out, depth);
   }
 }
 

@@ -14,8 +14,8 @@
 
 namespace boxwood {
 
-// A pierced child: the ray in its frame, where it enters, and which child.
-// `depth` is not set here: the tracer's stack keeps the child's depth in it.
+// A pierced child: the ray in its frame, where it enters, which child, and
+// the depth the tracer's stack keeps with it.
 struct ChildHit {
   Ray ray;
   double t0;
@@ -24,16 +24,16 @@ struct ChildHit {
 };
 
 // Appends to `out`, in child order, every child whose box the ray `r` (in the
-// parent's frame) meets within [tmin, tmax] by slab_test.
+// parent's frame) meets within [tmin, tmax] by slab_test, with `depth`.
 void gather_children(const ChildBlocks& children, const Ray& r, double tmin, double tmax,
-                     std::vector<ChildHit>& out);
+                     std::vector<ChildHit>& out, uint32_t depth = 0);
 
 // The same through one path: the scalar reference, or the AVX2 one (which
 // must only be called when simd_available()).
 void gather_children_scalar(const ChildBlocks& children, const Ray& r, double tmin, double tmax,
-                            std::vector<ChildHit>& out);
+                            std::vector<ChildHit>& out, uint32_t depth = 0);
 void gather_children_avx2(const ChildBlocks& children, const Ray& r, double tmin, double tmax,
-                          std::vector<ChildHit>& out);
+                          std::vector<ChildHit>& out, uint32_t depth = 0);
 
 // Whether the CPU has AVX2; whether gather_children uses it: by default when
 // available, unless the environment has BOXWOOD_SIMD=0 (so a benchmark can

@@ -13,21 +13,28 @@ void KeptExpansions::flush() {
   reuses_ = 0;
 }
 
+// Called before every ray: with nothing held (a graph in memory, or a
+// source that keeps no expansions) it is one test, no virtual call.
 void KeptExpansions::begin(NodeSource& nodes) {
   released_.clear();
   if (source_ != &nodes) {
     flush();
     source_ = &nodes;
-    for (Slot& s : slots_) s.node.reset();
-  } else if (!nodes.keeps_expansions()) {
-    for (Slot& s : slots_) s.node.reset();
+    drop_slots();
+  } else if (holding_ && !nodes.keeps_expansions()) {
+    drop_slots();
   }
+}
+
+void KeptExpansions::drop_slots() {
+  for (Slot& s : slots_) s.node.reset();
+  holding_ = false;
 }
 
 void KeptExpansions::release() {
   flush();
   released_.clear();
-  for (Slot& s : slots_) s.node.reset();
+  drop_slots();
 }
 
 const Node& KeptExpansions::keep(uint64_t key, const Node& deferred) {
@@ -38,6 +45,7 @@ const Node& KeptExpansions::keep(uint64_t key, const Node& deferred) {
   if (s.node) released_.push_back(std::move(s.node));
   s.node = source_->expand(key, deferred);
   s.key = key;
+  holding_ = true;
   return *s.node;
 }
 

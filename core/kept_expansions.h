@@ -63,12 +63,14 @@ class KeptExpansions {
   // often enough that fetching them again showed in the patch search's profile.
   size_t set_of(uint64_t key) const { return mix64(key) & (next_.size() - 1); }
   void flush();
+  void drop_slots();
 
   std::vector<Slot> slots_;
   std::vector<uint8_t> next_;      // per set, the way keep() fills next (the older one)
   std::vector<NodePtr> released_;  // displaced since begin(): freed at the next
   NodeSource* source_ = nullptr;   // whose expansions the slots hold
   uint64_t reuses_ = 0;            // accesses served here, not yet added to source_'s hits
+  bool holding_ = false;           // whether a slot may hold an expansion
 };
 
 }  // namespace boxwood

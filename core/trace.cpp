@@ -39,8 +39,18 @@ uint64_t TraceCounters::total_nodes_visited() const {
   return s;
 }
 
-uint64_t extend_path(uint64_t path, uint64_t edge) {
+namespace {
+
+// extend_path, inlined into the search (the exported one is reached through
+// the library's PLT, a call per entered child).
+inline uint64_t child_path(uint64_t path, uint64_t edge) {
   return mix64(path + kGoldenGamma * (edge + 1));
+}
+
+}  // namespace
+
+uint64_t extend_path(uint64_t path, uint64_t edge) {
+  return child_path(path, edge);
 }
 
 // One link per level from the root: the map into this node's frame, the
@@ -78,7 +88,7 @@ template <class Frame>
 Frame child_frame(const Node& node, uint32_t i, const Frame& parent) {
   const ChildBlock& b = node.children.block_at(i / kBlockLanes);
   const LinearBlock* l = b.linear == kNoLinear ? nullptr : &node.children.linear(b);
-  return {nullptr, l, i % kBlockLanes, &parent, extend_path(parent.path, i), nullptr};
+  return {nullptr, l, i % kBlockLanes, &parent, child_path(parent.path, i), nullptr};
 }
 
 // The size of pierced child c along its ray (world units, the world ray's
@@ -204,9 +214,8 @@ void Tracer::gather(RayType type, const Node& node, const Ray& r, double tmin, d
   assert(node.inline_children.empty() || node.inline_children.size() == node.children.size());
   const size_t begin = scratch_.size();
   counters_.box_tests[static_cast<int>(type)] += node.children.size();
-  gather_children(node.children, r, tmin, tmax, scratch_);
+  gather_children(node.children, r, tmin, tmax, scratch_, static_cast<uint32_t>(depth));
   const size_t end = scratch_.size();
-  for (size_t i = begin; i < end; ++i) scratch_[i].depth = static_cast<uint32_t>(depth);
   if (!sorted) {
     // The first child on top: popped in child order.
     std::reverse(scratch_.begin() + static_cast<std::ptrdiff_t>(begin), scratch_.end());

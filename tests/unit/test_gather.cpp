@@ -63,6 +63,52 @@ TEST(Gather, Avx2GivesTheScalarBits) {
   EXPECT_GT(hits, 1000u);  // the cases are not all misses (2035 hits)
 }
 
+// Quarter turns and mirrors (signed permutations) take the parent's
+// reciprocals permuted instead of dividing: the same bits as the scalar
+// division, for rays with zero, tiny and huge components too.
+TEST(Gather, QuarterTurnsGiveTheScalarBits) {
+  if (!simd_available()) GTEST_SKIP() << "this CPU has no AVX2: only the scalar path runs here";
+  test::Rng r(12);
+  size_t hits = 0, permuted = 0;
+  for (int trial = 0; trial < 20000; ++trial) {
+    ChildBlocks edges;
+    int n = r.integer(1, 19);
+    for (int i = 0; i < n; ++i) {
+      Edge e;
+      int p[3] = {0, 1, 2};
+      for (int k = 2; k > 0; --k) std::swap(p[k], p[r.integer(0, k)]);
+      for (int row = 0; row < 3; ++row) {
+        for (int col = 0; col < 3; ++col) e.to_child.m[row][col] = r.chance(0.2) ? -0.0 : 0.0;
+        e.to_child.m[row][p[row]] = r.chance(0.5) ? 1.0 : -1.0;
+        e.to_child.m[row][3] = r.uniform(-3, 3);
+      }
+      if (r.chance(0.1)) e.to_child = r.placement(0.2, 5, 3);  // a block that divides
+      e.child_half = r.in_box({0, 0, 0}, {2, 2, 2});
+      if (r.chance(0.3)) e.child_half[r.integer(0, 2)] = 0;
+      e.child = static_cast<NodeId>(i);
+      edges.push_back(e);
+    }
+    for (size_t b = 0; b < edges.block_count(); ++b)
+      permuted += edges.block_at(b).linear != kNoLinear && edges.block_at(b).permutations;
+    Ray ray = random_ray(r);
+    if (r.chance(0.1)) ray.d[r.integer(0, 2)] = r.chance(0.5) ? 1e-310 : -1e300;
+    if (r.chance(0.05)) ray.d[r.integer(0, 2)] = -0.0;
+    double tmin = r.chance(0.5) ? 0 : r.uniform(-2, 2), tmax = r.chance(0.5) ? kInfinity : 8;
+    std::vector<ChildHit> a, b;
+    gather_children_scalar(edges, ray, tmin, tmax, a);
+    gather_children_avx2(edges, ray, tmin, tmax, b);
+    ASSERT_EQ(a.size(), b.size()) << "trial " << trial;
+    for (size_t k = 0; k < a.size(); ++k) {
+      ASSERT_EQ(a[k].edge, b[k].edge) << "trial " << trial;
+      ASSERT_TRUE(same_bits(a[k].t0, b[k].t0)) << "trial " << trial;
+      ASSERT_TRUE(same_bits(a[k].ray.o, b[k].ray.o) && same_bits(a[k].ray.d, b[k].ray.d));
+    }
+    hits += a.size();
+  }
+  EXPECT_GT(permuted, 10000u);  // most blocks are quarter turns
+  EXPECT_GT(hits, 1000u);
+}
+
 // Each child as its own map and slab test would have it: the ray mapped by
 // the child's affine map, the box tested in its frame. A translation's
 // o + t differs from the full product 1·x + 0·y + 0·z + t only in the sign of
