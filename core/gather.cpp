@@ -31,37 +31,43 @@ Ray lane_ray(const ChildBlocks& c, const ChildBlock& b, uint32_t k, const Ray& r
 static_assert(sizeof(ChildHit) == 64 && offsetof(ChildHit, t0) == 48 &&
               offsetof(ChildHit, edge) == 56 && offsetof(ChildHit, depth) == 60);
 
-// Appends a pierced child by four 16-byte stores, the widths at which the
+// A pierced child written by four 16-byte stores, the widths at which the
 // tracer's copies of a ChildHit (its sort, its pop) read it back: the entry t,
 // index and depth stored apart cannot be forwarded to one such load, which
 // then waits for the stores to reach the cache (a stall per pierced child,
 // most of the tracer's sort in the profile of a city tile).
-inline void push_hit(std::vector<ChildHit>& out, __m128d oxy, __m128d oz_dx, __m128d dyz, double t0,
-                     uint32_t edge, uint32_t depth) {
-  double* p = &out.emplace_back().ray.o.x;
+inline void write_hit(ChildHit* h, __m128d oxy, __m128d oz_dx, __m128d dyz, __m128d tail) {
+  double* p = &h->ray.o.x;
   _mm_storeu_pd(p, oxy);
   _mm_storeu_pd(p + 2, oz_dx);
   _mm_storeu_pd(p + 4, dyz);
+  _mm_storeu_pd(p + 6, tail);
+}
+
+// The entry t with the index and depth beside it, as one 16-byte value.
+inline __m128d hit_tail(double t0, uint32_t edge, uint32_t depth) {
   const uint64_t tail = uint64_t{depth} << 32 | edge;
-  _mm_storeu_si128(reinterpret_cast<__m128i*>(p + 6),
-                   _mm_set_epi64x(static_cast<int64_t>(tail), std::bit_cast<int64_t>(t0)));
+  return _mm_castsi128_pd(_mm_set_epi64x(static_cast<int64_t>(tail), std::bit_cast<int64_t>(t0)));
 }
 
 }  // namespace
 
 void gather_children_scalar(const ChildBlocks& c, const Ray& r, double tmin, double tmax,
-                            std::vector<ChildHit>& out, uint32_t depth) {
+                            ChildStack& out, uint32_t depth) {
+  ChildHit* top = out.room(c.size());
+  size_t n = 0;
   for (size_t bi = 0; bi < c.block_count(); ++bi) {
     const ChildBlock& b = c.block_at(bi);
     for (uint32_t k = 0; k < b.lanes; ++k) {
       Ray cr = lane_ray(c, b, k, r);
       Interval iv;
       if (slab_test({b.half[0][k], b.half[1][k], b.half[2][k]}, cr, tmin, tmax, &iv))
-        push_hit(out, _mm_set_pd(cr.o.y, cr.o.x), _mm_set_pd(cr.d.x, cr.o.z),
-                 _mm_set_pd(cr.d.z, cr.d.y), iv.t0, static_cast<uint32_t>(bi * kBlockLanes + k),
-                 depth);
+        write_hit(top + n++, _mm_set_pd(cr.o.y, cr.o.x), _mm_set_pd(cr.d.x, cr.o.z),
+                  _mm_set_pd(cr.d.z, cr.d.y),
+                  hit_tail(iv.t0, static_cast<uint32_t>(bi * kBlockLanes + k), depth));
     }
   }
+  out.grow(n);
 }
 
 namespace {
@@ -101,8 +107,7 @@ struct Reciprocals {
 // reciprocals of the parent's direction, computed once: the same bits, since
 // its direction is the parent's.
 __attribute__((target("avx2"))) void gather_children_avx2(const ChildBlocks& c, const Ray& r,
-                                                          double tmin, double tmax,
-                                                          std::vector<ChildHit>& out,
+                                                          double tmin, double tmax, ChildStack& out,
                                                           uint32_t depth) {
   const __m256d o[3] = {_mm256_set1_pd(r.o.x), _mm256_set1_pd(r.o.y), _mm256_set1_pd(r.o.z)};
   const __m256d d[3] = {_mm256_set1_pd(r.d.x), _mm256_set1_pd(r.d.y), _mm256_set1_pd(r.d.z)};
@@ -112,7 +117,9 @@ __attribute__((target("avx2"))) void gather_children_avx2(const ChildBlocks& c, 
   // The parent direction's reciprocals, at the first block of translations
   // or quarter turns (a node of other rotated children needs none).
   Reciprocals pr;
-  out.reserve(out.size() + c.size());
+  ChildHit* top = out.room(c.size());
+  size_t n = 0;
+  const __m256i lane_index = _mm256_setr_epi64x(0, 1, 2, 3);
   for (size_t bi = 0; bi < c.block_count(); ++bi) {
     const ChildBlock& b = c.block_at(bi);
     // Spare lanes repeat the last child; their results are dropped.
@@ -183,19 +190,29 @@ __attribute__((target("avx2"))) void gather_children_avx2(const ChildBlocks& c, 
     int missed =
         spare | _mm256_movemask_pd(_mm256_or_pd(reject, _mm256_cmp_pd(t0, t1, _CMP_GT_OQ)));
     if (missed == 0xF) continue;
-    alignas(32) double lane_o[3][4], lane_d[3][4], lane_t0[4];
-    for (int a = 0; a < 3; ++a) {
-      _mm256_store_pd(lane_o[a], co[a]);
-      _mm256_store_pd(lane_d[a], cd[a]);
-    }
-    _mm256_store_pd(lane_t0, t0);
-    for (uint32_t k = 0; k < 4; ++k) {
-      if (missed & (1 << k)) continue;
-      push_hit(out, _mm_set_pd(lane_o[1][k], lane_o[0][k]), _mm_set_pd(lane_d[0][k], lane_o[2][k]),
-               _mm_set_pd(lane_d[2][k], lane_d[1][k]), lane_t0[k],
-               static_cast<uint32_t>(bi * kBlockLanes + k), depth);
+    // The lanes as ChildHits: (o.x, o.y), (o.z, d.x), (d.y, d.z), (t0, index
+    // and depth) pairs, lanes 0 and 2 in the low halves, 1 and 3 in the high.
+    const __m256d tails = _mm256_castsi256_pd(_mm256_add_epi64(
+        _mm256_set1_epi64x(static_cast<int64_t>(uint64_t{depth} << 32 | bi * kBlockLanes)),
+        lane_index));
+    const __m256d pair[2][4] = {{_mm256_unpacklo_pd(co[0], co[1]), _mm256_unpacklo_pd(co[2], cd[0]),
+                                 _mm256_unpacklo_pd(cd[1], cd[2]), _mm256_unpacklo_pd(t0, tails)},
+                                {_mm256_unpackhi_pd(co[0], co[1]), _mm256_unpackhi_pd(co[2], cd[0]),
+                                 _mm256_unpackhi_pd(cd[1], cd[2]), _mm256_unpackhi_pd(t0, tails)}};
+    for (int k = 0; k < 4; ++k) {
+      if ((missed >> k) & 1) continue;
+      const __m256d* q = pair[k & 1];
+      if (k < 2) {
+        write_hit(top + n, _mm256_castpd256_pd128(q[0]), _mm256_castpd256_pd128(q[1]),
+                  _mm256_castpd256_pd128(q[2]), _mm256_castpd256_pd128(q[3]));
+      } else {
+        write_hit(top + n, _mm256_extractf128_pd(q[0], 1), _mm256_extractf128_pd(q[1], 1),
+                  _mm256_extractf128_pd(q[2], 1), _mm256_extractf128_pd(q[3], 1));
+      }
+      ++n;
     }
   }
+  out.grow(n);
 }
 
 bool simd_available() {
@@ -212,7 +229,7 @@ bool simd_enabled() {
 }
 
 void gather_children(const ChildBlocks& children, const Ray& r, double tmin, double tmax,
-                     std::vector<ChildHit>& out, uint32_t depth) {
+                     ChildStack& out, uint32_t depth) {
   // One child: the scalar test is as fast.
   if (children.size() >= 2 && simd_enabled()) {
     gather_children_avx2(children, r, tmin, tmax, out, depth);

@@ -106,7 +106,7 @@ Tracer::Tracer(const Scene& scene, TraceCounters& counters)
       resident_(scene.nodes->resident_graph()),
       frames_(new Frame[kMaxDepth + 2]) {
   // Depth first, the stack holds at most a node's children per level.
-  scratch_.reserve(256);
+  scratch_.room(256);
   holds_.resize(kMaxDepth + 2);
 }
 
@@ -218,7 +218,7 @@ void Tracer::gather(RayType type, const Node& node, const Ray& r, double tmin, d
   const size_t end = scratch_.size();
   if (!sorted) {
     // The first child on top: popped in child order.
-    std::reverse(scratch_.begin() + static_cast<std::ptrdiff_t>(begin), scratch_.end());
+    std::reverse(scratch_.begin() + begin, scratch_.end());
     return;
   }
   // The nearest on top: by entry, ties by child index, a total order, so any

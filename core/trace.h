@@ -168,7 +168,7 @@ class Tracer {
   const MemoryGraph* resident_;  // null: nodes come through scene_.nodes->get
   bool volumes_ = false;
   double volume_step_ = 1, volume_cutoff_ = 0;
-  std::vector<Candidate> scratch_;  // the search stack
+  ChildStack scratch_;  // the search stack
   // The frames of the path being searched, by depth (frames_[0] the root's),
   // and what pins each one's node when it was fetched or expanded.
   std::unique_ptr<Frame[]> frames_;

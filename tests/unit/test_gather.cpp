@@ -49,12 +49,15 @@ TEST(Gather, Avx2GivesTheScalarBits) {
     ChildBlocks edges = random_children(r, r.integer(1, 19));
     Ray ray = random_ray(r);
     double tmin = r.chance(0.5) ? 0 : r.uniform(-2, 2), tmax = r.chance(0.5) ? kInfinity : 8;
-    std::vector<ChildHit> a, b;
-    gather_children_scalar(edges, ray, tmin, tmax, a);
-    gather_children_avx2(edges, ray, tmin, tmax, b);
+    ChildStack a, b;
+    const uint32_t depth = static_cast<uint32_t>(trial % 1001);
+    gather_children_scalar(edges, ray, tmin, tmax, a, depth);
+    gather_children_avx2(edges, ray, tmin, tmax, b, depth);
     ASSERT_EQ(a.size(), b.size()) << "trial " << trial;
     for (size_t k = 0; k < a.size(); ++k) {
       ASSERT_EQ(a[k].edge, b[k].edge) << "trial " << trial;
+      ASSERT_EQ(a[k].depth, depth);
+      ASSERT_EQ(b[k].depth, depth);
       ASSERT_TRUE(same_bits(a[k].t0, b[k].t0)) << "trial " << trial;
       ASSERT_TRUE(same_bits(a[k].ray.o, b[k].ray.o) && same_bits(a[k].ray.d, b[k].ray.d));
     }
@@ -94,12 +97,15 @@ TEST(Gather, QuarterTurnsGiveTheScalarBits) {
     if (r.chance(0.1)) ray.d[r.integer(0, 2)] = r.chance(0.5) ? 1e-310 : -1e300;
     if (r.chance(0.05)) ray.d[r.integer(0, 2)] = -0.0;
     double tmin = r.chance(0.5) ? 0 : r.uniform(-2, 2), tmax = r.chance(0.5) ? kInfinity : 8;
-    std::vector<ChildHit> a, b;
-    gather_children_scalar(edges, ray, tmin, tmax, a);
-    gather_children_avx2(edges, ray, tmin, tmax, b);
+    ChildStack a, b;
+    const uint32_t depth = static_cast<uint32_t>(trial % 1001);
+    gather_children_scalar(edges, ray, tmin, tmax, a, depth);
+    gather_children_avx2(edges, ray, tmin, tmax, b, depth);
     ASSERT_EQ(a.size(), b.size()) << "trial " << trial;
     for (size_t k = 0; k < a.size(); ++k) {
       ASSERT_EQ(a[k].edge, b[k].edge) << "trial " << trial;
+      ASSERT_EQ(a[k].depth, depth);
+      ASSERT_EQ(b[k].depth, depth);
       ASSERT_TRUE(same_bits(a[k].t0, b[k].t0)) << "trial " << trial;
       ASSERT_TRUE(same_bits(a[k].ray.o, b[k].ray.o) && same_bits(a[k].ray.d, b[k].ray.d));
     }
@@ -121,7 +127,7 @@ TEST(Gather, BlocksGiveWhatEachChildsOwnMapGives) {
     ChildBlocks blocks = random_children(r, r.integer(1, 19), &edges);
     ASSERT_EQ(blocks.size(), edges.size());
     Ray ray = random_ray(r);
-    std::vector<ChildHit> got;
+    ChildStack got;
     gather_children(blocks, ray, 0, kInfinity, got);
     size_t k = 0;
     for (uint32_t i = 0; i < edges.size(); ++i) {
@@ -163,13 +169,13 @@ TEST(Gather, TouchingAndParallelRaysAreKept) {
   std::vector<Ray> rays = {
       {{-5, 1, 0}, {1, 0, 0}}, {{-5, 1, 1}, {1, 0, 0}}, {{-5, 1.0000001, 0}, {1, 0, 0}}};
   for (const Ray& ray : rays) {
-    std::vector<ChildHit> a, b;
+    ChildStack a, b;
     gather_children_scalar(edges, ray, 0, kInfinity, a);
     gather_children(edges, ray, 0, kInfinity, b);
     ASSERT_EQ(a.size(), b.size());
     for (size_t k = 0; k < a.size(); ++k) EXPECT_TRUE(same_bits(a[k].t0, b[k].t0));
   }
-  std::vector<ChildHit> out;
+  ChildStack out;
   gather_children(edges, rays[0], 0, kInfinity, out);
   EXPECT_EQ(out.size(), 3u);  // the flat box at y = 0 is not on the ray at y = 1
   out.clear();
