@@ -2,6 +2,8 @@
 
 #include <cassert>
 
+#include "core/access_trace.h"
+
 namespace boxwood {
 
 KeptExpansions::KeptExpansions(size_t slots) : slots_(slots), next_(slots / 2) {
@@ -14,9 +16,10 @@ void KeptExpansions::flush() {
 }
 
 // Called before every ray: with nothing held (a graph in memory, or a
-// source that keeps no expansions) it is one test, no virtual call.
+// source that keeps no expansions) no slot is reset and no virtual call made.
 void KeptExpansions::begin(NodeSource& nodes) {
   released_.clear();
+  noting_ = access_tracing();
   if (source_ != &nodes) {
     flush();
     source_ = &nodes;

@@ -94,12 +94,83 @@ Newton newton(const BezierPatch& surface, const FlatPiece& piece, double u, doub
   }
 }
 
+// De Casteljau at t on four control points across the ray: they become
+// those of the part over [0, t], or over [t, 1] when `right`.
+void cut(Flat2 c[4], double t, bool right) {
+  auto lerp = [t](Flat2 p, Flat2 q) { return p + (q - p) * t; };
+  Flat2 ab = lerp(c[0], c[1]), bc = lerp(c[1], c[2]), cd = lerp(c[2], c[3]);
+  Flat2 abc = lerp(ab, bc), bcd = lerp(bc, cd), mid = lerp(abc, bcd);
+  if (right) {
+    c[0] = mid, c[1] = bcd, c[2] = cd;
+  } else {
+    c[1] = ab, c[2] = abc, c[3] = mid;
+  }
+}
+
+// The same cubic over [a, b] ⊂ [0, 1]: cut at a, then at where b falls in
+// what is left.
+void segment(Flat2 c[4], double a, double b) {
+  if (a > 0) cut(c, a, true);
+  double t = a < 1 ? (b - a) / (1 - a) : 1;
+  if (t < 1) cut(c, t, false);
+}
+
+// No point of the surface over the piece's square comes within `precision`
+// of the ray, so Newton can find no hit from any start: the control points
+// of that part of the surface, across the ray (cut from the surface's by de
+// Casteljau there: the projection is affine), all lie beyond that on one
+// side of a line, and the part is in their convex hull. The lines tried: the
+// axes, and the piece's own u and v directions (a piece seen edge-on, as
+// grazing pieces are, is a thin sliver along one of them). A hit has
+// |g.x|, |g.y| ≤ precision, so |g·e| ≤ precision·(|e.x| + |e.y|) for any e;
+// the margin adds the rounding and the hair of overlap Newton allows past the
+// square.
+bool misses_hull(const BezierPatch& surface, const FlatPiece& piece, const Across& x,
+                 double precision) {
+  Flat2 g[4][4];
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) g[i][j] = x.point(surface.at(i, j));
+  if (piece.w < 1) {  // the piece's square: its u range, then its v range
+    for (int j = 0; j < 4; ++j) {
+      Flat2 c[4] = {g[0][j], g[1][j], g[2][j], g[3][j]};
+      segment(c, piece.u0, piece.u0 + piece.w);
+      for (int i = 0; i < 4; ++i) g[i][j] = c[i];
+    }
+    for (auto& row : g) segment(row, piece.v0, piece.v0 + piece.w);
+  }
+  Flat2 along_u = g[3][0] - g[0][0] + (g[3][3] - g[0][3]);
+  Flat2 along_v = g[0][3] - g[0][0] + (g[3][3] - g[3][0]);
+  Flat2 axes[4] = {{1, 0}, {0, 1}, {-along_u.y, along_u.x}, {-along_v.y, along_v.x}};
+  double lo[4], hi[4], magnitude = 0;
+  for (int k = 0; k < 4; ++k) lo[k] = kInfinity, hi[k] = -kInfinity;
+  for (const auto& row : g)
+    for (const Flat2& p : row) {
+      magnitude = std::max({magnitude, std::fabs(p.x), std::fabs(p.y)});
+      for (int k = 0; k < 4; ++k) {
+        double s = dot2(p, axes[k]);
+        lo[k] = std::min(lo[k], s);
+        hi[k] = std::max(hi[k], s);
+      }
+    }
+  double size = std::max(hi[0] - lo[0], hi[1] - lo[1]);
+  for (int k = 0; k < 4; ++k) {
+    double e = std::fabs(axes[k].x) + std::fabs(axes[k].y);
+    if (!(e > 0) || !std::isfinite(e)) continue;
+    double margin = e * (precision + 1e-6 * size + 1e-12 * magnitude);
+    if (lo[k] > margin || hi[k] < -margin) return true;
+  }
+  return false;
+}
+
 }  // namespace
 
 bool intersect_surface(const BezierPatch& surface, const FlatPiece& piece, double u, double v,
                        const Ray& r, double tmin, double tmax, double precision, PieceHit* hit) {
   Across x(r);
   if (!(std::fabs(r.d[x.k]) > 0)) return false;
+  // Most grazing rays near a silhouette pass the surface by: decided by the
+  // hull without a Newton step (about 15 evaluations each, retries included).
+  if (misses_hull(surface, piece, x, precision)) return false;
   // From the flat piece's hit; where the surface curls (a rim), Newton may
   // go from there to the ray's other crossing, outside the piece: then from
   // the piece's centre and the centres of its quarters. The first that lands

@@ -41,6 +41,24 @@ Ray random_ray(test::Rng& r) {
   return ray;
 }
 
+// Both paths' pierced children for one ray, checked bit for bit (and the
+// depth they carry); returns how many.
+size_t same_hits_both_paths(const ChildBlocks& edges, const Ray& ray, double tmin, double tmax,
+                            uint32_t depth) {
+  ChildStack a, b;
+  gather_children_scalar(edges, ray, tmin, tmax, a, depth);
+  gather_children_avx2(edges, ray, tmin, tmax, b, depth);
+  EXPECT_EQ(a.size(), b.size());
+  for (size_t k = 0; k < a.size() && k < b.size(); ++k) {
+    EXPECT_EQ(a[k].edge, b[k].edge);
+    EXPECT_EQ(a[k].depth, depth);
+    EXPECT_EQ(b[k].depth, depth);
+    EXPECT_TRUE(same_bits(a[k].t0, b[k].t0));
+    EXPECT_TRUE(same_bits(a[k].ray.o, b[k].ray.o) && same_bits(a[k].ray.d, b[k].ray.d));
+  }
+  return a.size();
+}
+
 TEST(Gather, Avx2GivesTheScalarBits) {
   if (!simd_available()) GTEST_SKIP() << "this CPU has no AVX2: only the scalar path runs here";
   test::Rng r(2026);
@@ -49,19 +67,8 @@ TEST(Gather, Avx2GivesTheScalarBits) {
     ChildBlocks edges = random_children(r, r.integer(1, 19));
     Ray ray = random_ray(r);
     double tmin = r.chance(0.5) ? 0 : r.uniform(-2, 2), tmax = r.chance(0.5) ? kInfinity : 8;
-    ChildStack a, b;
-    const uint32_t depth = static_cast<uint32_t>(trial % 1001);
-    gather_children_scalar(edges, ray, tmin, tmax, a, depth);
-    gather_children_avx2(edges, ray, tmin, tmax, b, depth);
-    ASSERT_EQ(a.size(), b.size()) << "trial " << trial;
-    for (size_t k = 0; k < a.size(); ++k) {
-      ASSERT_EQ(a[k].edge, b[k].edge) << "trial " << trial;
-      ASSERT_EQ(a[k].depth, depth);
-      ASSERT_EQ(b[k].depth, depth);
-      ASSERT_TRUE(same_bits(a[k].t0, b[k].t0)) << "trial " << trial;
-      ASSERT_TRUE(same_bits(a[k].ray.o, b[k].ray.o) && same_bits(a[k].ray.d, b[k].ray.d));
-    }
-    hits += a.size();
+    hits += same_hits_both_paths(edges, ray, tmin, tmax, static_cast<uint32_t>(trial % 1001));
+    ASSERT_FALSE(HasFailure()) << "trial " << trial;
   }
   EXPECT_GT(hits, 1000u);  // the cases are not all misses (2035 hits)
 }
@@ -97,19 +104,8 @@ TEST(Gather, QuarterTurnsGiveTheScalarBits) {
     if (r.chance(0.1)) ray.d[r.integer(0, 2)] = r.chance(0.5) ? 1e-310 : -1e300;
     if (r.chance(0.05)) ray.d[r.integer(0, 2)] = -0.0;
     double tmin = r.chance(0.5) ? 0 : r.uniform(-2, 2), tmax = r.chance(0.5) ? kInfinity : 8;
-    ChildStack a, b;
-    const uint32_t depth = static_cast<uint32_t>(trial % 1001);
-    gather_children_scalar(edges, ray, tmin, tmax, a, depth);
-    gather_children_avx2(edges, ray, tmin, tmax, b, depth);
-    ASSERT_EQ(a.size(), b.size()) << "trial " << trial;
-    for (size_t k = 0; k < a.size(); ++k) {
-      ASSERT_EQ(a[k].edge, b[k].edge) << "trial " << trial;
-      ASSERT_EQ(a[k].depth, depth);
-      ASSERT_EQ(b[k].depth, depth);
-      ASSERT_TRUE(same_bits(a[k].t0, b[k].t0)) << "trial " << trial;
-      ASSERT_TRUE(same_bits(a[k].ray.o, b[k].ray.o) && same_bits(a[k].ray.d, b[k].ray.d));
-    }
-    hits += a.size();
+    hits += same_hits_both_paths(edges, ray, tmin, tmax, static_cast<uint32_t>(trial % 1001));
+    ASSERT_FALSE(HasFailure()) << "trial " << trial;
   }
   EXPECT_GT(permuted, 10000u);  // most blocks are quarter turns
   EXPECT_GT(hits, 1000u);
