@@ -63,6 +63,7 @@ class KeptExpansions {
   // often enough that fetching them again showed in the patch search's profile.
   size_t set_of(uint64_t key) const { return mix64(key) & (next_.size() - 1); }
   void flush();
+  void drop_slots();
 
   std::vector<Slot> slots_;
   std::vector<uint8_t> next_;      // per set, the way keep() fills next (the older one)
@@ -73,7 +74,8 @@ class KeptExpansions {
   // look-up) at every kept record a patch search steps through was ~5 % of
   // the teapot's render. A thread's tracing changes only between tiles.
   bool noting_ = false;
-  uint64_t reuses_ = 0;  // accesses served here, not yet added to source_'s hits
+  bool holding_ = false;  // whether a slot may hold an expansion
+  uint64_t reuses_ = 0;   // accesses served here, not yet added to source_'s hits
 };
 
 }  // namespace boxwood

@@ -41,6 +41,24 @@ Ray random_ray(test::Rng& r) {
   return ray;
 }
 
+// Both paths' pierced children for one ray, checked bit for bit (and the
+// depth they carry); returns how many.
+size_t same_hits_both_paths(const ChildBlocks& edges, const Ray& ray, double tmin, double tmax,
+                            uint32_t depth) {
+  ChildStack a, b;
+  gather_children_scalar(edges, ray, tmin, tmax, a, depth);
+  gather_children_avx2(edges, ray, tmin, tmax, b, depth);
+  EXPECT_EQ(a.size(), b.size());
+  for (size_t k = 0; k < a.size() && k < b.size(); ++k) {
+    EXPECT_EQ(a[k].edge, b[k].edge);
+    EXPECT_EQ(a[k].depth, depth);
+    EXPECT_EQ(b[k].depth, depth);
+    EXPECT_TRUE(same_bits(a[k].t0, b[k].t0));
+    EXPECT_TRUE(same_bits(a[k].ray.o, b[k].ray.o) && same_bits(a[k].ray.d, b[k].ray.d));
+  }
+  return a.size();
+}
+
 TEST(Gather, Avx2GivesTheScalarBits) {
   if (!simd_available()) GTEST_SKIP() << "this CPU has no AVX2: only the scalar path runs here";
   test::Rng r(2026);
@@ -49,18 +67,48 @@ TEST(Gather, Avx2GivesTheScalarBits) {
     ChildBlocks edges = random_children(r, r.integer(1, 19));
     Ray ray = random_ray(r);
     double tmin = r.chance(0.5) ? 0 : r.uniform(-2, 2), tmax = r.chance(0.5) ? kInfinity : 8;
-    std::vector<ChildHit> a, b;
-    gather_children_scalar(edges, ray, tmin, tmax, a);
-    gather_children_avx2(edges, ray, tmin, tmax, b);
-    ASSERT_EQ(a.size(), b.size()) << "trial " << trial;
-    for (size_t k = 0; k < a.size(); ++k) {
-      ASSERT_EQ(a[k].edge, b[k].edge) << "trial " << trial;
-      ASSERT_TRUE(same_bits(a[k].t0, b[k].t0)) << "trial " << trial;
-      ASSERT_TRUE(same_bits(a[k].ray.o, b[k].ray.o) && same_bits(a[k].ray.d, b[k].ray.d));
-    }
-    hits += a.size();
+    hits += same_hits_both_paths(edges, ray, tmin, tmax, static_cast<uint32_t>(trial % 1001));
+    ASSERT_FALSE(HasFailure()) << "trial " << trial;
   }
   EXPECT_GT(hits, 1000u);  // the cases are not all misses (2035 hits)
+}
+
+// Quarter turns and mirrors (signed permutations) take the parent's
+// reciprocals permuted instead of dividing: the same bits as the scalar
+// division, for rays with zero, tiny and huge components too.
+TEST(Gather, QuarterTurnsGiveTheScalarBits) {
+  if (!simd_available()) GTEST_SKIP() << "this CPU has no AVX2: only the scalar path runs here";
+  test::Rng r(12);
+  size_t hits = 0, permuted = 0;
+  for (int trial = 0; trial < 20000; ++trial) {
+    ChildBlocks edges;
+    int n = r.integer(1, 19);
+    for (int i = 0; i < n; ++i) {
+      Edge e;
+      int p[3] = {0, 1, 2};
+      for (int k = 2; k > 0; --k) std::swap(p[k], p[r.integer(0, k)]);
+      for (int row = 0; row < 3; ++row) {
+        for (int col = 0; col < 3; ++col) e.to_child.m[row][col] = r.chance(0.2) ? -0.0 : 0.0;
+        e.to_child.m[row][p[row]] = r.chance(0.5) ? 1.0 : -1.0;
+        e.to_child.m[row][3] = r.uniform(-3, 3);
+      }
+      if (r.chance(0.1)) e.to_child = r.placement(0.2, 5, 3);  // a block that divides
+      e.child_half = r.in_box({0, 0, 0}, {2, 2, 2});
+      if (r.chance(0.3)) e.child_half[r.integer(0, 2)] = 0;
+      e.child = static_cast<NodeId>(i);
+      edges.push_back(e);
+    }
+    for (size_t b = 0; b < edges.block_count(); ++b)
+      permuted += edges.block_at(b).linear != kNoLinear && edges.block_at(b).permutations;
+    Ray ray = random_ray(r);
+    if (r.chance(0.1)) ray.d[r.integer(0, 2)] = r.chance(0.5) ? 1e-310 : -1e300;
+    if (r.chance(0.05)) ray.d[r.integer(0, 2)] = -0.0;
+    double tmin = r.chance(0.5) ? 0 : r.uniform(-2, 2), tmax = r.chance(0.5) ? kInfinity : 8;
+    hits += same_hits_both_paths(edges, ray, tmin, tmax, static_cast<uint32_t>(trial % 1001));
+    ASSERT_FALSE(HasFailure()) << "trial " << trial;
+  }
+  EXPECT_GT(permuted, 10000u);  // most blocks are quarter turns
+  EXPECT_GT(hits, 1000u);
 }
 
 // Each child as its own map and slab test would have it: the ray mapped by
@@ -75,7 +123,7 @@ TEST(Gather, BlocksGiveWhatEachChildsOwnMapGives) {
     ChildBlocks blocks = random_children(r, r.integer(1, 19), &edges);
     ASSERT_EQ(blocks.size(), edges.size());
     Ray ray = random_ray(r);
-    std::vector<ChildHit> got;
+    ChildStack got;
     gather_children(blocks, ray, 0, kInfinity, got);
     size_t k = 0;
     for (uint32_t i = 0; i < edges.size(); ++i) {
@@ -117,13 +165,13 @@ TEST(Gather, TouchingAndParallelRaysAreKept) {
   std::vector<Ray> rays = {
       {{-5, 1, 0}, {1, 0, 0}}, {{-5, 1, 1}, {1, 0, 0}}, {{-5, 1.0000001, 0}, {1, 0, 0}}};
   for (const Ray& ray : rays) {
-    std::vector<ChildHit> a, b;
+    ChildStack a, b;
     gather_children_scalar(edges, ray, 0, kInfinity, a);
     gather_children(edges, ray, 0, kInfinity, b);
     ASSERT_EQ(a.size(), b.size());
     for (size_t k = 0; k < a.size(); ++k) EXPECT_TRUE(same_bits(a[k].t0, b[k].t0));
   }
-  std::vector<ChildHit> out;
+  ChildStack out;
   gather_children(edges, rays[0], 0, kInfinity, out);
   EXPECT_EQ(out.size(), 3u);  // the flat box at y = 0 is not on the ray at y = 1
   out.clear();
