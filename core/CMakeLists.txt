@@ -3,7 +3,7 @@ add_library(boxwood_core
   face_array.cpp graph_stats.cpp image.cpp node.cpp reference.cpp render.cpp shade.cpp terminal.cpp
   trace.cpp
   bezier.cpp expander.cpp gather.cpp patch_expander.cpp patch_piece.cpp patch_search.cpp kept_expansions.cpp
-  polygon.cpp tree_expander.cpp vdb_surface.cpp
+  parallel_for.cpp polygon.cpp tree_expander.cpp vdb_surface.cpp
   vdb_fog.cpp)
 boxwood_target(boxwood_core)
 target_link_libraries(boxwood_core PUBLIC boxwood_base TBB::tbb Threads::Threads)

@@ -2,22 +2,19 @@
 #include "base/hash.h"
 #include "base/prefault.h"
 
-#include <tbb/global_control.h>
-#include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <exception>
 #include <memory>
 #include <mutex>
 #include <numeric>
 #include <stdexcept>
-#include <thread>
 #include <vector>
 
 #include "core/camera.h"
+#include "core/parallel_for.h"
 #include "core/shade.h"
 
 namespace boxwood {
@@ -67,47 +64,6 @@ void check(const RenderSettings& s) {
   if (s.threads < 0) throw std::invalid_argument("threads must be >= 0");
   if (!(s.tol_px > 0) || !std::isfinite(s.tol_px))
     throw std::invalid_argument("tol must be a finite number > 0");
-}
-
-}  // namespace
-
-namespace {
-
-// Runs tile(0, w) .. tile(count - 1, w) on `threads` threads, w (< threads)
-// naming the worker thread that runs it, no two at once. oneTBB schedules them;
-// under ThreadSanitizer plain threads take tiles from a counter instead,
-// because Debian's libtbb is not instrumented and the checker, blind to the
-// hand-offs inside it, would report every task's reads as races. Each tile
-// writes only its own pixels and counters, so the image is the same either way.
-template <class Tile>
-void for_each_tile(int count, int threads, const Tile& tile) {
-#if defined(__SANITIZE_THREAD__)
-  // A tile's exception reaches the caller, as parallel_for's does.
-  std::atomic<int> next{0};
-  std::mutex failed_mutex;
-  std::exception_ptr failed;
-  std::vector<std::thread> pool;
-  for (int t = 0; t < threads; ++t)
-    pool.emplace_back([&, t] {  // t by value: it names this worker
-      try {
-        for (int i = next++; i < count; i = next++) tile(i, t);
-      } catch (...) {
-        std::lock_guard lock(failed_mutex);
-        if (!failed) failed = std::current_exception();
-        next = count;
-      }
-    });
-  for (std::thread& th : pool) th.join();
-  if (failed) std::rethrow_exception(failed);
-#else
-  tbb::task_arena arena(threads);
-  arena.execute([&] {
-    tbb::parallel_for(tbb::blocked_range<int>(0, count, 1), [&](const tbb::blocked_range<int>& r) {
-      int worker = tbb::this_task_arena::current_thread_index();
-      for (int t = r.begin(); t != r.end(); ++t) tile(t, worker);
-    });
-  });
-#endif
 }
 
 }  // namespace
@@ -221,7 +177,9 @@ RenderResult render(const Scene& scene, const View& view, const RenderSettings& 
     }
   };
 
-  for_each_tile(tiles, threads, render_tile);
+  // oneTBB, or plain threads under ThreadSanitizer (core/parallel_for.h). Each
+  // tile writes only its own pixels and counters, so the image is the same either way.
+  parallel_for(tiles, threads, render_tile);
   if (stop) throw std::runtime_error("render cancelled");
   for (const std::unique_ptr<Worker>& w : workers)
     if (w) result.counters.add(w->counters);

@@ -6,8 +6,7 @@
 #include <stdexcept>
 #include <unordered_map>
 
-#include <tbb/parallel_for.h>
-
+#include "core/parallel_for.h"
 #include "scenes/principal_axes.h"
 
 namespace boxwood {
@@ -273,7 +272,8 @@ std::unique_ptr<Builder::Plan> Builder::plan(std::vector<uint32_t> ids, int dept
   size_t items = 0;
   for (const auto& sub : subs) items += sub.size();
   if (items >= kParallelItems)
-    tbb::parallel_for(size_t{0}, subs.size(), one);
+    parallel_for(static_cast<int>(subs.size()), 0,
+                 [&](int k, int) { one(static_cast<size_t>(k)); });
   else
     for (size_t k = 0; k < subs.size(); ++k) one(k);
   p.nodes = 1 + (!p.children.empty() && !p.faces.empty() ? 1 : 0);
@@ -284,6 +284,7 @@ std::unique_ptr<Builder::Plan> Builder::plan(std::vector<uint32_t> ids, int dept
     }
   return out;
 }
+
 void Builder::make_items(Plan& p) {
   for (Plan::Child& c : p.children) {
     if (c.plan)
@@ -310,7 +311,8 @@ Placed Builder::emit(const Plan& p, NodeId first, std::vector<Node>& slots, Node
     children[c] = std::move(q);
   };
   if (p.nodes >= kParallelNodes)
-    tbb::parallel_for(size_t{0}, p.children.size(), one);
+    parallel_for(static_cast<int>(p.children.size()), 0,
+                 [&](int c, int) { one(static_cast<size_t>(c)); });
   else
     for (size_t c = 0; c < p.children.size(); ++c) one(c);
 

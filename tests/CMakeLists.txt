@@ -30,7 +30,7 @@ add_dependencies(boxwood_process_tests boxwood)
 target_link_libraries(boxwood_process_tests PRIVATE OpenVDB::openvdb)
 
 # The extra labels, by test name, applied when ctest reads the discovered tests.
-set(CONCURRENT "(^|/)(AccessTraceStore|Determinism|WorkingSet|WorkingSetConcurrent|Lru[A-Za-z]*|StoreRender|StoreRoundTrip|Store[A-Za-z]*|Patches|Vdb[A-Za-z]*|TileCache|RenderGate|TileMath|Etag|Serve[A-Za-z]*)[./]")
+set(CONCURRENT "(^|/)(AccessTraceStore|Determinism|WorkingSet|WorkingSetConcurrent|Lru[A-Za-z]*|StoreRender|StoreRoundTrip|Store[A-Za-z]*|Patches|Mesh[A-Za-z]*|FaceArray|Vdb[A-Za-z]*|TileCache|RenderGate|TileMath|Etag|Serve[A-Za-z]*)[./]")
 set(SLOW "(ServeIdentity[.]Tiles|ServeMemory[.]|ServeCrash[.]|ServeSlowClients[.]Dripping|Hostile[.]|ServeReplicas[A-Za-z]*[.]|SlurmShards[.]|RenderShards[.](AnImage|AKilled|Shards)|ServeViewer[.]|StoreCli[.]AKilledBuild|ServeHttp[.]RawProtocolAbuse|StoreRoundTrip[.]|VdbFuzz[.]|VdbFog[.]MediumAbsorbs|MeshObj[.]LargeFile)")
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/labels.cmake "
 foreach(tier unit service process)
