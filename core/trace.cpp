@@ -39,18 +39,10 @@ uint64_t TraceCounters::total_nodes_visited() const {
   return s;
 }
 
-namespace {
-
-// extend_path, inlined into the search (the exported one is reached through
-// the library's PLT, a call per entered child).
-inline uint64_t child_path(uint64_t path, uint64_t edge) {
-  return mix64(path + kGoldenGamma * (edge + 1));
-}
-
-}  // namespace
-
+// Inlined into the search below: the core library binds its own calls
+// directly (-fno-semantic-interposition, core/CMakeLists.txt), not through the PLT.
 uint64_t extend_path(uint64_t path, uint64_t edge) {
-  return child_path(path, edge);
+  return mix64(path + kGoldenGamma * (edge + 1));
 }
 
 // One link per level from the root: the map into this node's frame, the
@@ -88,7 +80,7 @@ template <class Frame>
 Frame child_frame(const Node& node, uint32_t i, const Frame& parent) {
   const ChildBlock& b = node.children.block_at(i / kBlockLanes);
   const LinearBlock* l = b.linear == kNoLinear ? nullptr : &node.children.linear(b);
-  return {nullptr, l, i % kBlockLanes, &parent, child_path(parent.path, i), nullptr};
+  return {nullptr, l, i % kBlockLanes, &parent, extend_path(parent.path, i), nullptr};
 }
 
 // The size of pierced child c along its ray (world units, the world ray's
